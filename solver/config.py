@@ -1,0 +1,331 @@
+"""Case configuration: frozen dataclasses mirroring the YAML groups.
+
+Every parameter carries a description, a unit, a default and its allowed range in the
+field metadata; :data:`PARAMETERS` flattens them (leaf names are unique, so ``dx`` and
+``geometry.dx`` address the same key). :meth:`Case.from_dict` rejects unknown keys,
+wrong types and out-of-range values with a :class:`ConfigError` that names the key and
+the allowed range, before any compute starts.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A user error in a case configuration (bad key, type or range)."""
+
+
+def _p(default, unit, description, *, minimum=None, maximum=None, exclusive_minimum=None,
+       exclusive_maximum=None, kind=None, min_items=1):
+    """A dataclass field with its schema metadata."""
+    kind = kind or type(default).__name__
+    meta = dict(unit=unit, description=description, minimum=minimum, maximum=maximum,
+                exclusive_minimum=exclusive_minimum, exclusive_maximum=exclusive_maximum,
+                kind=kind, min_items=min_items)
+    if isinstance(default, list):
+        return field(default_factory=lambda: list(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Tank and water column (Lobovský et al. 2014 defaults), SI units."""
+
+    column_length: float = _p(0.6, "m", "length of the initial water column at the upstream wall",
+                              exclusive_minimum=0.0, maximum=20.0)
+    column_height: float = _p(0.3, "m", "initial height H of the water column (reference length y0)",
+                              exclusive_minimum=0.0, maximum=10.0)
+    wall_distance: float = _p(1.01, "m", "horizontal distance from the column's downstream face to the "
+                              "downstream wall (tank length = column_length + wall_distance)",
+                              minimum=0.0, maximum=50.0)
+    tank_height: float = _p(0.8, "m", "height of the tank walls (open top); must exceed column_height",
+                            exclusive_minimum=0.0, maximum=20.0)
+    dx: float = _p(0.003, "m", "initial particle spacing (fluid lattice and wall layers)",
+                   exclusive_minimum=0.0, maximum=1.0)
+
+
+@dataclass(frozen=True)
+class Physics:
+    """Fluid properties and SPH model coefficients (paper §2.1)."""
+
+    rho0: float = _p(997.0, "kg m-3", "reference density of water", exclusive_minimum=0.0, maximum=1.0e5)
+    g: float = _p(9.81, "m s-2", "gravity acceleration |g| (acts in -y)", exclusive_minimum=0.0, maximum=100.0)
+    gamma: float = _p(7.0, "1", "Tait equation-of-state exponent, eq. (4)", minimum=1.0, maximum=10.0)
+    c0_factor: float = _p(10.0, "1", "speed of sound c0 = c0_factor * sqrt(2 g H) (reference velocity of "
+                          "free fall from H)", minimum=3.0, maximum=100.0)
+    alpha: float = _p(0.02, "1", "Monaghan artificial viscosity coefficient alpha (linear term of Pi)",
+                      minimum=0.0, maximum=2.0)
+    beta: float = _p(0.0, "1", "Monaghan artificial viscosity coefficient beta (quadratic term of Pi)",
+                     minimum=0.0, maximum=4.0)
+    delta: float = _p(0.1, "1", "artificial mass-diffusion coefficient delta, eq. (5) (dimensionless; the "
+                      "paper's dimensional delta equals delta * particle volume)", minimum=0.0, maximum=1.0)
+    h_factor: float = _p(1.0, "1", "smoothing length h = h_factor * dx (Gaussian kernel, support 3h)",
+                         minimum=0.8, maximum=2.0)
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """Time integration and run control."""
+
+    t_end: float = _p(8.0, "1", "end time in non-dimensional T = t sqrt(g/H), eq. (10)",
+                      exclusive_minimum=0.0, maximum=200.0)
+    cfl: float = _p(0.25, "1", "Courant number of the acoustic/viscous and force time-step limits",
+                    exclusive_minimum=0.0, maximum=0.5)
+    euler_every: int = _p(40, "steps", "Verlet scheme: an Euler step every this many steps", minimum=2,
+                          maximum=1000)
+    reinit_every: int = _p(20, "steps", "Shepard density re-initialisation, eq. (6), every this many steps "
+                           "(0 = never)", minimum=0, maximum=100000)
+    max_density_deviation: float = _p(0.2, "1", "the run stops when any |rho/rho0 - 1| exceeds this",
+                                      exclusive_minimum=0.0, maximum=1.0)
+
+
+@dataclass(frozen=True)
+class Sensors:
+    """Pressure sensors on the downstream wall (paper §2.2, eq. 7)."""
+
+    sensor_Y: list = _p([0.01, 0.05, 0.10, 0.267], "1", "point sensor heights Y = y/H on the downstream "
+                        "wall (named P1, P2, ...)", minimum=0.0, maximum=100.0, kind="list[float]")
+    sensor_offset: float = _p(0.0, "m", "sensor position measured from the downstream wall face into the "
+                              "fluid (0 = on the face)", minimum=0.0, maximum=1.0)
+    sample_every: int = _p(5, "steps", "a sensor reading every this many integration steps", minimum=1,
+                           maximum=10000)
+    sensor_min_fraction: float = _p(0.5, "1", "a reading is valid when the fluid particles in the sensor's "
+                                    "support reach this fraction of the maximal potential number",
+                                    minimum=0.0, maximum=1.0)
+
+
+@dataclass(frozen=True)
+class Output:
+    """What the run file stores besides the time series."""
+
+    snapshot_T: list = _p([2.48, 2.80, 4.60, 5.75, 6.50], "1", "non-dimensional times T of particle "
+                          "snapshots (the paper's Figs. 5-9); entries past t_end are ignored",
+                          minimum=0.0, maximum=1000.0, kind="list[float]", min_items=0)
+
+
+GROUPS = {"geometry": Geometry, "physics": Physics, "numerics": Numerics, "sensors": Sensors,
+          "output": Output}
+
+
+@dataclass(frozen=True)
+class Param:
+    """Schema entry of one configuration leaf."""
+
+    group: str
+    name: str
+    default: Any
+    unit: str
+    description: str
+    kind: str
+    minimum: float | None = None
+    maximum: float | None = None
+    exclusive_minimum: float | None = None
+    exclusive_maximum: float | None = None
+    min_items: int = 1
+
+    @property
+    def dotted(self) -> str:
+        return f"{self.group}.{self.name}"
+
+    def range_text(self) -> str:
+        lo = (f"> {self.exclusive_minimum:g}" if self.exclusive_minimum is not None
+              else f">= {self.minimum:g}" if self.minimum is not None else "")
+        hi = (f"< {self.exclusive_maximum:g}" if self.exclusive_maximum is not None
+              else f"<= {self.maximum:g}" if self.maximum is not None else "")
+        return " and ".join(s for s in (lo, hi) if s) or "any"
+
+
+def _collect() -> dict[str, Param]:
+    out = {}
+    for gname, cls in GROUPS.items():
+        for f in dataclasses.fields(cls):
+            md = f.metadata
+            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+            out[f.name] = Param(gname, f.name, default, md["unit"], md["description"], md["kind"],
+                                md["minimum"], md["maximum"], md["exclusive_minimum"], md["exclusive_maximum"],
+                                md["min_items"])
+    return out
+
+
+PARAMETERS: dict[str, Param] = _collect()
+
+
+def resolve_key(key: str) -> str:
+    """Dotted path ``group.name`` of a key given dotted or as its unique leaf name."""
+    if "." in key:
+        group, _, name = key.partition(".")
+        if group in GROUPS and name in PARAMETERS and PARAMETERS[name].group == group:
+            return key
+    elif key in PARAMETERS:
+        return PARAMETERS[key].dotted
+    raise ConfigError(f"unknown configuration key '{key}'; known keys: {', '.join(sorted(PARAMETERS))}")
+
+
+def _check_number(p: Param, value, where: str, integer: bool):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        hint = " (YAML reads 1e-3 as a string: write 1.0e-3)" if isinstance(value, str) else ""
+        raise ConfigError(f"{where} must be {'an integer' if integer else 'a number'}, got "
+                          f"{type(value).__name__} {value!r}{hint}")
+    if integer and not float(value).is_integer():
+        raise ConfigError(f"{where} must be an integer, got {value!r}")
+    if not math.isfinite(value):
+        raise ConfigError(f"{where} must be finite, got {value!r}")
+    ok = ((p.minimum is None or value >= p.minimum) and (p.maximum is None or value <= p.maximum)
+          and (p.exclusive_minimum is None or value > p.exclusive_minimum)
+          and (p.exclusive_maximum is None or value < p.exclusive_maximum))
+    if not ok:
+        raise ConfigError(f"{where} = {value!r} is out of range: allowed {p.range_text()} [{p.unit}]")
+    return int(value) if integer else float(value)
+
+
+def coerce(p: Param, value, where: str | None = None):
+    """Check one value against its :class:`Param` and return it in canonical type."""
+    where = where or p.dotted
+    if p.kind == "list[float]":
+        if not isinstance(value, (list, tuple)) or len(value) < p.min_items:
+            need = "a non-empty list" if p.min_items else "a list"
+            raise ConfigError(f"{where} must be {need} of numbers, got {value!r}")
+        return [_check_number(p, v, f"{where}[{k}]", False) for k, v in enumerate(value)]
+    return _check_number(p, value, where, p.kind == "int")
+
+
+@dataclass(frozen=True)
+class Case:
+    """A fully resolved dam-break case."""
+
+    geometry: Geometry = field(default_factory=Geometry)
+    physics: Physics = field(default_factory=Physics)
+    numerics: Numerics = field(default_factory=Numerics)
+    sensors: Sensors = field(default_factory=Sensors)
+    output: Output = field(default_factory=Output)
+
+    # -- construction -------------------------------------------------------------------------
+    @classmethod
+    def from_dict(cls, data: Mapping | None = None, overrides: Mapping | None = None) -> "Case":
+        """Build a case from nested (or flat leaf-name) mappings; missing keys take defaults."""
+        values: dict[str, dict] = {g: {} for g in GROUPS}
+        if data is not None and not isinstance(data, Mapping):
+            raise ConfigError("a case must be a mapping of groups to keys")
+        data = dict(data or {})
+        for key, val in data.items():
+            if key in GROUPS:
+                if val is None:
+                    continue
+                if not isinstance(val, Mapping):
+                    raise ConfigError(f"group '{key}' must be a mapping, got {type(val).__name__}")
+                for sub, v in val.items():
+                    dotted = resolve_key(f"{key}.{sub}") if sub in PARAMETERS else None
+                    if dotted is None or PARAMETERS[sub].group != key:
+                        raise ConfigError(f"unknown configuration key '{key}.{sub}'; group '{key}' has: "
+                                          f"{', '.join(f.name for f in dataclasses.fields(GROUPS[key]))}")
+                    values[key][sub] = v
+            else:
+                dotted = resolve_key(str(key))
+                g, _, n = dotted.partition(".")
+                values[g][n] = val
+        for key, val in (overrides or {}).items():
+            g, _, n = resolve_key(str(key)).partition(".")
+            values[g][n] = val
+        groups = {}
+        for g, gcls in GROUPS.items():
+            kw = {n: coerce(PARAMETERS[n], v) for n, v in values[g].items()}
+            groups[g] = gcls(**kw)
+        case = cls(**groups)
+        case.check()
+        return case
+
+    @classmethod
+    def from_yaml(cls, path, overrides: Mapping | None = None) -> "Case":
+        try:
+            with open(path) as fh:
+                data = yaml.safe_load(fh)
+        except OSError as err:
+            raise ConfigError(f"cannot read case file {path}: {err.strerror}") from None
+        except yaml.YAMLError as err:
+            raise ConfigError(f"case file {path} is not valid YAML: {err}") from None
+        if data is not None and not isinstance(data, Mapping):
+            raise ConfigError(f"case file {path} must hold a mapping of groups to keys")
+        return cls.from_dict(data, overrides)
+
+    def check(self) -> None:
+        """Cross-key checks (each message names the key and the allowed range)."""
+        g = self.geometry
+        n_across = g.column_height / g.dx
+        if n_across < 10 - 1e-9:
+            raise ConfigError(f"geometry.dx = {g.dx:g} m is too coarse: column_height/dx = {n_across:.1f}, "
+                              f"allowed dx <= column_height/10 = {g.column_height / 10:g} m")
+        if g.column_length / g.dx < 2 - 1e-9:
+            raise ConfigError(f"geometry.dx = {g.dx:g} m is too coarse for column_length = "
+                              f"{g.column_length:g} m: allowed dx <= column_length/2")
+        if g.tank_height <= g.column_height:
+            raise ConfigError(f"geometry.tank_height = {g.tank_height:g} m must exceed column_height = "
+                              f"{g.column_height:g} m")
+        for k, y in enumerate(self.sensors.sensor_Y):
+            if y * g.column_height > g.tank_height:
+                raise ConfigError(f"sensors.sensor_Y[{k}] = {y:g} lies above the tank: allowed <= "
+                                  f"tank_height/column_height = {g.tank_height / g.column_height:g}")
+        if self.sensors.sensor_offset > g.wall_distance + g.column_length:
+            raise ConfigError("sensors.sensor_offset lies outside the tank: allowed <= tank length")
+
+    # -- views ------------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        return {g: dataclasses.asdict(getattr(self, g)) for g in GROUPS}
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None)
+
+    def flat(self) -> dict[str, Any]:
+        """Leaf name -> value."""
+        return {n: v for grp in self.to_dict().values() for n, v in grp.items()}
+
+    def replace(self, **leaves) -> "Case":
+        """A copy with some leaf values changed (validated)."""
+        return Case.from_dict(self.to_dict(), leaves)
+
+    # -- derived quantities ------------------------------------------------------------------
+    @property
+    def h(self) -> float:
+        """Smoothing length h [m]."""
+        return self.physics.h_factor * self.geometry.dx
+
+    @property
+    def v_ref(self) -> float:
+        """Reference velocity sqrt(2 g H) [m s-1] (free fall from the column height)."""
+        return math.sqrt(2.0 * self.physics.g * self.geometry.column_height)
+
+    @property
+    def c0(self) -> float:
+        """Speed of sound c0 = c0_factor * v_ref [m s-1]."""
+        return self.physics.c0_factor * self.v_ref
+
+    @property
+    def time_scale(self) -> float:
+        """sqrt(H/g) [s]: t = T * time_scale, eq. (10)."""
+        return math.sqrt(self.geometry.column_height / self.physics.g)
+
+    @property
+    def tank_length(self) -> float:
+        return self.geometry.column_length + self.geometry.wall_distance
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Parse ``KEY=VALUE`` (VALUE read as YAML, so ``0.006`` is a float, ``[1.0, 2.0]`` a list)."""
+    key, sep, raw = text.partition("=")
+    if not sep or not key.strip():
+        raise ConfigError(f"--set expects KEY=VALUE, got '{text}'")
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError:
+        raise ConfigError(f"--set {key}: cannot parse value '{raw}'") from None
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            pass
+    return resolve_key(key.strip()), value

@@ -1,0 +1,33 @@
+"""Tait equation of state, eq. (4): p = c0^2 rho0 / gamma * ((rho/rho0)^gamma - 1)."""
+
+import math
+
+from ._numba import JIT, JIT_PARALLEL, njit, prange
+
+
+@njit(**JIT)
+def tait_pressure(rho, rho0, c0, gamma):
+    """Pressure p [Pa] of eq. (4) from density rho [kg m-3]."""
+    return c0 * c0 * rho0 / gamma * ((rho / rho0) ** gamma - 1.0)
+
+
+@njit(**JIT)
+def tait_density(p, rho0, c0, gamma):
+    """Inverse of eq. (4): density rho [kg m-3] from pressure p [Pa] (p > -c0^2 rho0/gamma)."""
+    base = 1.0 + gamma * p / (c0 * c0 * rho0)
+    if base < 1e-6:
+        base = 1e-6
+    return rho0 * base ** (1.0 / gamma)
+
+
+@njit(**JIT_PARALLEL)
+def pressure_field(rho, rho0, c0, gamma, p):
+    """Fill p[i] [Pa] from rho[i] by eq. (4)."""
+    for i in prange(rho.shape[0]):
+        p[i] = tait_pressure(rho[i], rho0, c0, gamma)
+
+
+@njit(**JIT)
+def sound_speed(rho, rho0, c0, gamma):
+    """Local speed of sound c = sqrt(dp/drho) [m s-1] of eq. (4)."""
+    return c0 * math.sqrt((rho / rho0) ** (gamma - 1.0))

@@ -1,0 +1,90 @@
+"""Time integration: the Verlet scheme (Monaghan 1989; as in DualSPHysics) with an Euler step
+every ``euler_every`` steps, the time-step limits, and the Shepard density re-initialisation, eq. (6).
+
+Verlet step n -> n+1 with rates F^n, R^n evaluated once per step:
+    x^{n+1} = x^n + dt v^n + dt^2/2 F^n,
+    v^{n+1} = v^{n-1} + 2 dt F^n,     rho^{n+1} = rho^{n-1} + 2 dt R^n,
+and every ``euler_every``-th step the Euler form v^{n+1} = v^n + dt F^n, rho^{n+1} = rho^n + dt R^n
+(decouples the odd/even solutions of the leapfrog). Density and velocity are not updated at the
+same half instant as in a kick-drift-kick leapfrog (which is unstable with eq. 2).
+"""
+
+import math
+
+import numpy as np
+
+from ._numba import JIT, JIT_PARALLEL, njit, prange
+from .kernel import SUPPORT
+from .neighbours import cell_of, row_range
+
+
+@njit(**JIT_PARALLEL)
+def verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, dt, euler,
+                x_new, y_new, u_new, v_new, rho_new):
+    """Fill the state at n+1 [SI] from the state at n (x, u, rho), n-1 (u_old, rho_old) and the rates."""
+    half_dt2 = 0.5 * dt * dt
+    for i in prange(x.shape[0]):
+        x_new[i] = x[i] + dt * u[i] + half_dt2 * acc_x[i]
+        y_new[i] = y[i] + dt * v[i] + half_dt2 * acc_y[i]
+        if euler:
+            u_new[i] = u[i] + dt * acc_x[i]
+            v_new[i] = v[i] + dt * acc_y[i]
+            rho_new[i] = rho[i] + dt * drho[i]
+        else:
+            u_new[i] = u_old[i] + 2.0 * dt * acc_x[i]
+            v_new[i] = v_old[i] + 2.0 * dt * acc_y[i]
+            rho_new[i] = rho_old[i] + 2.0 * dt * drho[i]
+
+
+@njit(**JIT)
+def time_step(acc_x, acc_y, visc_rate, h, c0, cfl):
+    """dt [s] = cfl * min( min_i sqrt(h/|a_i|), min_i h / (c0 + visc_rate_i) ) (Monaghan & Kos 1999)."""
+    amax = 0.0
+    vmax = 0.0
+    for i in range(acc_x.shape[0]):
+        a2 = acc_x[i] * acc_x[i] + acc_y[i] * acc_y[i]
+        if a2 > amax:
+            amax = a2
+        if visc_rate[i] > vmax:
+            vmax = visc_rate[i]
+    dt_cv = h / (c0 + vmax)
+    dt_f = math.sqrt(h / math.sqrt(amax)) if amax > 0.0 else np.inf
+    return cfl * min(dt_f, dt_cv)
+
+
+@njit(**JIT_PARALLEL)
+def shepard_density(x, y, rho, cell_start, xw, yw, rhow, cell_start_w,
+                    x0, y0, inv_cell, ncx, ncy, m, vol_w, h, rho_out):
+    """Density re-initialisation, eq. (6): rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij [kg m-3].
+
+    The sums run over fluid (masses m[j]) and wall neighbours (mass rhow[j] vol_w, volume vol_w),
+    the self term included; the W normalisation cancels.
+    """
+    supp2 = (SUPPORT * h) ** 2
+    inv_h2 = 1.0 / (h * h)
+    for i in prange(x.shape[0]):
+        xi = x[i]
+        yi = y[i]
+        num = 0.0
+        den = 0.0
+        cx, cy = cell_of(xi, yi, x0, y0, inv_cell, ncx, ncy)
+        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            j0, j1 = row_range(cell_start, cx, ry, ncx)
+            for j in range(j0, j1):
+                rx = xi - x[j]
+                ryy = yi - y[j]
+                r2 = rx * rx + ryy * ryy
+                if r2 < supp2:
+                    w = math.exp(-r2 * inv_h2)
+                    num += m[j] * w
+                    den += m[j] / rho[j] * w
+            j0, j1 = row_range(cell_start_w, cx, ry, ncx)
+            for j in range(j0, j1):
+                rx = xi - xw[j]
+                ryy = yi - yw[j]
+                r2 = rx * rx + ryy * ryy
+                if r2 < supp2:
+                    w = math.exp(-r2 * inv_h2)
+                    num += rhow[j] * vol_w * w
+                    den += vol_w * w
+        rho_out[i] = num / den

@@ -1,0 +1,298 @@
+"""The time loop: drives the jitted kernels and returns the run as an ``xarray.Dataset`` (no disk I/O).
+
+One step n -> n+1: sort the fluid by cell, pressure by eq. (4), wall state (Adami extrapolation),
+every ``reinit_every`` steps the Shepard re-initialisation eq. (6), every ``sample_every`` steps
+the sensor readings eq. (7), the force eq. (9) and the kinematics, then the rates eqs. (2), (3),
+(5), the time step and the Verlet update.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import xarray as xr
+
+from . import boundary, eos, equations, geometry, integrator, sensors
+from .config import PARAMETERS, Case
+from .kernel import SUPPORT
+from .neighbours import Grid
+
+
+class SimulationError(RuntimeError):
+    """The run became unphysical (NaN, particles left the tank, density out of band)."""
+
+
+@dataclass
+class _Series:
+    """Samples gathered during the run (lists of per-sample arrays)."""
+
+    time: list = field(default_factory=list)
+    p_sensor: list = field(default_factory=list)
+    n_sensor: list = field(default_factory=list)
+    p_wall: list = field(default_factory=list)
+    n_wall: list = field(default_factory=list)
+    front_x: list = field(default_factory=list)
+    column_height_left: list = field(default_factory=list)
+    snapshots: list = field(default_factory=list)
+
+
+class Progress:
+    """Progress line on stderr at most every ``interval`` seconds."""
+
+    def __init__(self, t_end_T, n_particles, interval=5.0, stream=None):
+        self.t_end_T = t_end_T
+        self.n = n_particles
+        self.interval = interval
+        self.stream = stream if stream is not None else sys.stderr
+        self.t0 = time.perf_counter()
+        self.last = self.t0
+
+    def __call__(self, step, T, dt):
+        now = time.perf_counter()
+        if now - self.last < self.interval:
+            return
+        self.last = now
+        elapsed = now - self.t0
+        rate = step * self.n / elapsed if elapsed > 0 else 0.0
+        eta = elapsed * (self.t_end_T - T) / T if T > 0 else float("nan")
+        print(f"step {step:7d}  T {T:6.3f} / {self.t_end_T:g}  dt {dt:.3e} s  "
+              f"{rate / 1e6:6.2f} M particle-steps/s  ETA {eta:6.0f} s", file=self.stream, flush=True)
+
+
+def sensor_layout(case: Case, parts: geometry.Particles):
+    """Positions [m] and maximal potential counts of the point sensors and of the wall array."""
+    g, s = case.geometry, case.sensors
+    xs = parts.x_wall - s.sensor_offset
+    y_pt = np.asarray(s.sensor_Y, float) * g.column_height
+    n_side = max(round(g.tank_height / parts.dx), 1)
+    y_arr = (np.arange(n_side) + 0.5) * parts.dx
+    box = (0.0, parts.x_wall, 0.0, g.tank_height)
+    nmax_pt = sensors.max_potential_count(np.full(y_pt.size, xs), y_pt, parts.dx, parts.h, *box)
+    nmax_arr = sensors.max_potential_count(np.full(y_arr.size, xs), y_arr, parts.dx, parts.h, *box)
+    return xs, y_pt, nmax_pt, y_arr, nmax_arr
+
+
+def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
+    """Run one dam-break case and return the run dataset (see README, "Data model")."""
+    ph, nu, so = case.physics, case.numerics, case.sensors
+    parts = geometry.build(case)
+    h, c0 = parts.h, case.c0
+    m, vol_w = parts.mass, parts.vol_w
+    rho0, gam, g = ph.rho0, ph.gamma, ph.g
+    n_l = parts.n_layers
+    top = 2.0 * case.geometry.tank_height
+    grid = Grid(-n_l * parts.dx - 1e-9, -n_l * parts.dx - 1e-9, parts.x_wall + n_l * parts.dx + 1e-9,
+                top, SUPPORT * h)
+    ga = grid.args
+
+    # wall particles: static, sorted once
+    order_w, cs_w, out_w = grid.sort(parts.xw, parts.yw)
+    if out_w:
+        raise SimulationError(f"{out_w} wall particles outside the neighbour grid (internal error)")
+    xw, yw = parts.xw[order_w], parts.yw[order_w]
+    txw, tyw = parts.txw[order_w], parts.tyw[order_w]
+    nw = xw.size
+    uw, vw, rhow, pw = (np.zeros(nw) for _ in range(4))
+
+    x, y, rho = parts.x.copy(), parts.y.copy(), parts.rho.copy()
+    n = x.size
+    u, v = np.zeros(n), np.zeros(n)
+    u_old, v_old, rho_old = u.copy(), v.copy(), rho.copy()
+    ids = np.arange(n)  # particle identity (arrays are re-sorted by cell every step)
+    p = np.empty(n)
+    acc_x, acc_y, drho, visc = (np.empty(n) for _ in range(4))
+
+    xs, y_pt, nmax_pt, y_arr, nmax_arr = sensor_layout(case, parts)
+    xs_pt, xs_arr = np.full(y_pt.size, xs), np.full(y_arr.size, xs)
+    p_pt, n_pt = np.empty(y_pt.size), np.empty(y_pt.size, np.int64)
+    p_arr, n_arr = np.empty(y_arr.size), np.empty(y_arr.size, np.int64)
+
+    tscale = case.time_scale
+    t_stop = nu.t_end * tscale
+    snap_t = sorted(T for T in case.output.snapshot_T if T <= nu.t_end)
+    series = _Series()
+    report = progress if isinstance(progress, Progress) else (
+        Progress(nu.t_end, n + nw) if progress else None)
+
+    def set_walls():
+        boundary.wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, cs, *ga, h, g, rho0, c0, gam,
+                            uw, vw, rhow, pw)
+
+    def sample(t):
+        sensors.sensor_readings(xs_pt, y_pt, x, y, p, cs, *ga, h, p_pt, n_pt)
+        sensors.sensor_readings(xs_arr, y_arr, x, y, p, cs, *ga, h, p_arr, n_arr)
+        series.time.append(t)
+        series.p_sensor.append(sensors.apply_threshold(p_pt, n_pt, nmax_pt, so.sensor_min_fraction))
+        series.n_sensor.append(n_pt.copy())
+        series.p_wall.append(sensors.apply_threshold(p_arr, n_arr, nmax_arr, so.sensor_min_fraction))
+        series.n_wall.append(n_arr.copy())
+        series.front_x.append(sensors.surge_front(x, y, parts.dx, h))
+        series.column_height_left.append(sensors.column_height(x, y, parts.dx, h))
+        dev = np.max(np.abs(rho / rho0 - 1.0))
+        if not (dev <= nu.max_density_deviation):
+            raise SimulationError(f"density left the band |rho/rho0 - 1| <= {nu.max_density_deviation:g} "
+                                  f"(max {dev:.3g}) at T = {t / tscale:.4f}")
+        if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
+            raise SimulationError(f"NaN velocity at T = {t / tscale:.4f}")
+        while snap_t and t / tscale >= snap_t[0] - 1e-12:
+            back = np.argsort(ids)  # snapshots in initial particle order
+            series.snapshots.append((snap_t.pop(0), t, x[back], y[back], u[back], v[back],
+                                     p[back], rho[back]))
+
+    # compile (or load from cache) every kernel before the timed loop
+    _, cs, _ = grid.sort(x, y)
+    eos.pressure_field(rho, rho0, c0, gam, p)
+    set_walls()
+    integrator.shepard_density(x, y, rho, cs, xw, yw, rhow, cs_w, *ga, m, vol_w, h, np.empty(n))
+    sensors.sensor_readings(xs_pt, y_pt, x, y, p, cs, *ga, h, p_pt, n_pt)
+    equations.fluid_rates(x, y, u, v, rho, p, cs, xw, yw, uw, vw, rhow, pw, cs_w, *ga,
+                          m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, acc_x, acc_y, drho, visc)
+    integrator.time_step(acc_x, acc_y, visc, h, c0, nu.cfl)
+    integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, 1e-9, True,
+                           *(np.empty(n) for _ in range(5)))
+
+    t, step = 0.0, 0
+    dts = []
+    vmax2 = 0.0
+    wall0 = time.perf_counter()
+    while True:
+        order, cs, outside = grid.sort(x, y)
+        if outside:
+            raise SimulationError(f"{outside} fluid particle(s) left the tank (or became NaN) at "
+                                  f"T = {t / tscale:.4f}")
+        x, y, u, v, rho, ids, m = x[order], y[order], u[order], v[order], rho[order], ids[order], m[order]
+        u_old, v_old, rho_old = u_old[order], v_old[order], rho_old[order]
+        eos.pressure_field(rho, rho0, c0, gam, p)
+        set_walls()
+        if nu.reinit_every and step > 0 and step % nu.reinit_every == 0:
+            rho_new = np.empty(n)
+            integrator.shepard_density(x, y, rho, cs, xw, yw, rhow, cs_w, *ga, m, vol_w, h, rho_new)
+            rho, rho_old = rho_new, rho_new.copy()
+            eos.pressure_field(rho, rho0, c0, gam, p)
+            set_walls()
+        if step % so.sample_every == 0:
+            sample(t)
+            vmax2 = max(vmax2, float(np.max(u * u + v * v)))
+        if t >= t_stop - 1e-12:
+            break
+        equations.fluid_rates(x, y, u, v, rho, p, cs, xw, yw, uw, vw, rhow, pw, cs_w, *ga,
+                              m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, acc_x, acc_y, drho, visc)
+        dt = min(integrator.time_step(acc_x, acc_y, visc, h, c0, nu.cfl), t_stop - t)
+        if not dt > 0.0:
+            raise SimulationError(f"time step collapsed (dt = {dt:g} s) at T = {t / tscale:.4f}")
+        x_new, y_new, u_new, v_new, rho_new = (np.empty(n) for _ in range(5))
+        integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, dt,
+                               step % nu.euler_every == 0, x_new, y_new, u_new, v_new, rho_new)
+        u_old, v_old, rho_old = u, v, rho
+        x, y, u, v, rho = x_new, y_new, u_new, v_new, rho_new
+        t += dt
+        step += 1
+        dts.append(dt)
+        if report is not None:
+            report(step, t / tscale, dt)
+    wall_time = time.perf_counter() - wall0
+    stats = dict(n_steps=step, wall_time_s=wall_time, dt_min=min(dts) if dts else 0.0,
+                 dt_max=max(dts) if dts else 0.0, dt_mean=float(np.mean(dts)) if dts else 0.0,
+                 mach_max=math.sqrt(vmax2) / c0, n_fluid=n, n_boundary=nw,
+                 particle_steps_per_s=step * (n + nw) / wall_time if wall_time > 0 else 0.0)
+    return _dataset(case, parts, series, stats, y_pt, nmax_pt, y_arr, nmax_arr)
+
+
+def _var(dims, data, units, long_name, **extra):
+    return xr.Variable(dims, data, dict(units=units, long_name=long_name, **extra))
+
+
+def _dataset(case, parts, s: _Series, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> xr.Dataset:
+    from . import __version__
+    from .io import git_commit, versions
+
+    ph, geo = case.physics, case.geometry
+    H, rho0, g = geo.column_height, ph.rho0, ph.g
+    p_ref = rho0 * g * H
+    t = np.asarray(s.time)
+    p_sensor = np.asarray(s.p_sensor).T
+    p_wall = np.asarray(s.p_wall).T
+    area = parts.dx  # A_S = sensor spacing x unit depth [m2 per m]
+    force = sensors.wall_force(p_wall, area)
+    names = [f"P{k + 1}" for k in range(y_pt.size)]
+    coords = dict(
+        time=_var("time", t, "s", "time since the release of the column"),
+        T=_var("time", t / case.time_scale, "1", "non-dimensional time T = t sqrt(g/H), eq. (10)"),
+        sensor=_var("sensor", np.array(names, dtype=object), "1", "point sensor name"),
+        y_sensor=_var("sensor", y_pt, "m", "height of the point sensor above the bed"),
+        Y=_var("sensor", y_pt / H, "1", "non-dimensional sensor height Y = y/H, eq. (11)"),
+        y_wall=_var("y_wall", y_arr, "m", "height of the wall-array sensor above the bed"),
+        Y_wall=_var("y_wall", y_arr / H, "1", "non-dimensional wall-array sensor height Y = y/H"),
+    )
+    data = dict(
+        p_sensor=_var(("sensor", "time"), p_sensor, "Pa", "raw sensor pressure, eq. (7) (NaN: invalid)"),
+        n_sensor=_var(("sensor", "time"), np.asarray(s.n_sensor).T.astype(np.int32), "1",
+                      "fluid particles inside the sensor support"),
+        n_max_sensor=_var("sensor", nmax_pt.astype(np.int32), "1",
+                          "maximal potential number of fluid particles in the sensor support"),
+        P=_var(("sensor", "time"), p_sensor / p_ref, "1", "raw non-dimensional pressure P = p/(rho0 g H), "
+               "eq. (12)"),
+        p_wall=_var(("y_wall", "time"), p_wall, "Pa", "raw pressure on the downstream wall, eq. (7) "
+                    "(NaN: invalid)"),
+        n_wall=_var(("y_wall", "time"), np.asarray(s.n_wall).T.astype(np.int32), "1",
+                    "fluid particles inside the wall-array sensor support"),
+        n_max_wall=_var("y_wall", nmax_arr.astype(np.int32), "1",
+                        "maximal potential number of fluid particles in the wall-array sensor support"),
+        P_wall=_var(("y_wall", "time"), p_wall / p_ref, "1", "raw non-dimensional wall pressure"),
+        force=_var("time", force, "N m-1", "total force on the downstream wall per unit depth, eq. (9)"),
+        Phi=_var("time", 2.0 * force / (rho0 * g * H * H), "1",
+                 "non-dimensional force Phi = 2F/(rho0 g H^2), eq. (13)"),
+        front_x=_var("time", np.asarray(s.front_x), "m", "surge-front position from the upstream wall"),
+        column_height_left=_var("time", np.asarray(s.column_height_left), "m",
+                                "residual column height at the upstream wall"),
+    )
+    if s.snapshots:
+        snapT = np.array([sn[0] for sn in s.snapshots])
+        coords["T_snapshot"] = _var("snapshot", snapT, "1", "requested non-dimensional snapshot time")
+        coords["time_snapshot"] = _var("snapshot", np.array([sn[1] for sn in s.snapshots]), "s",
+                                       "actual time of the snapshot (first sample at or after T_snapshot)")
+        for k, (name, units, ln) in enumerate([("x_snap", "m", "particle x"), ("y_snap", "m", "particle y"),
+                                               ("u_snap", "m s-1", "particle x velocity"),
+                                               ("v_snap", "m s-1", "particle y velocity"),
+                                               ("p_snap", "Pa", "particle pressure"),
+                                               ("rho_snap", "kg m-3", "particle density")]):
+            data[name] = _var(("snapshot", "particle"), np.array([sn[2 + k] for sn in s.snapshots]),
+                              units, ln)
+    attrs = {}
+    for name, prm in PARAMETERS.items():
+        val = getattr(getattr(case, prm.group), name)
+        attrs[name] = np.asarray(val, float) if isinstance(val, list) else val
+        attrs[f"{name}_units"] = prm.unit
+    derived = dict(
+        dx_eff=(parts.dx, "m", "effective lattice spacing (column height / particle rows)"),
+        h=(parts.h, "m", "smoothing length"),
+        c0=(case.c0, "m s-1", "speed of sound"),
+        v_ref=(case.v_ref, "m s-1", "reference velocity sqrt(2 g H) for c0"),
+        x_wall=(parts.x_wall, "m", "downstream wall face, from the upstream wall face"),
+        tank_length=(parts.x_wall, "m", "tank length"),
+        particle_mass=(float(parts.mass.mean()), "kg m-1", "mean fluid particle mass per unit depth"),
+        n_wall_layers=(parts.n_layers, "1", "dummy wall particle layers"),
+        sensor_area=(parts.dx, "m2 m-1", "area A_S of a wall-array sensor per unit depth, eq. (9)"),
+        time_scale=(case.time_scale, "s", "sqrt(H/g): t = T * time_scale"),
+        dt_min=(stats["dt_min"], "s", "smallest time step"),
+        dt_mean=(stats["dt_mean"], "s", "mean time step"),
+        dt_max=(stats["dt_max"], "s", "largest time step"),
+        mach_max=(stats["mach_max"], "1", "largest Mach number max|v|/c0 over the samples"),
+        n_fluid=(stats["n_fluid"], "1", "fluid particles"),
+        n_boundary=(stats["n_boundary"], "1", "wall (dummy) particles"),
+        n_steps=(stats["n_steps"], "1", "integration steps"),
+        wall_time_s=(stats["wall_time_s"], "s", "wall time of the time-stepping loop (JIT excluded)"),
+        particle_steps_per_s=(stats["particle_steps_per_s"], "s-1",
+                              "(fluid + wall particles) x steps / wall_time_s"),
+    )
+    for k, (val, units, _) in derived.items():
+        attrs[k] = val
+        attrs[f"{k}_units"] = units
+    attrs.update(title="dambreak-sph run", Conventions="CF-1.8", solver_version=__version__,
+                 config_yaml=case.to_yaml(), versions=versions(), git_commit=git_commit(),
+                 source="2-D WCSPH (Jancik, eqs. 1-13)")
+    return xr.Dataset(data, coords=coords, attrs=attrs)
