@@ -174,10 +174,11 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             rho, rho_old = rho_new, rho_new.copy()
             eos.pressure_field(rho, rho0, c0, gam, p)
             set_walls()
-        if step % so.sample_every == 0:
+        done = t >= t_stop - 1e-12
+        if step % so.sample_every == 0 or done:
             sample(t)
             vmax2 = max(vmax2, float(np.max(u * u + v * v)))
-        if t >= t_stop - 1e-12:
+        if done:
             break
         equations.fluid_rates(x, y, u, v, rho, p, cs, xw, yw, uw, vw, rhow, pw, cs_w, *ga,
                               m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, acc_x, acc_y, drho, visc)

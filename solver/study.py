@@ -1,0 +1,1005 @@
+"""Parameter study: config expansion, per-run metrics, aggregation, the t_end rule.
+
+Pure numpy/xarray functions used by the Snakemake workflow (``Snakefile``,
+``workflow/rules/*.smk``, ``workflow/scripts/*.py``) and testable without it.
+
+Study configuration (``config/config.yaml``, schema ``workflow/schemas/config.schema.yaml``,
+which :func:`config_schema` generates from :data:`solver.config.PARAMETERS`):
+
+``case``
+    the base case, **flat leaf names** of the solver's case config (``dx``, ``alpha``,
+    ``t_end`` ... ; ``solver.config.resolve_key`` maps a leaf to its dotted path).
+``sweep``
+    lists; ``dx`` [m], ``wall_distance`` [m] and ``tau`` [s] are required, any other scalar
+    case key may be listed too. The cartesian product is run: one simulation per
+    combination of the case keys, one filtering per (simulation, tau).
+``t_end_rule``
+    the end time of each run grows with the wall distance (see :func:`t_end_for`) unless
+    ``t_end`` is swept or the rule is disabled.
+``metrics``, ``figures``, ``numba_cache_dir``
+    post-processing options (see the schema).
+
+Non-dimensional variables follow the paper (eqs. 10-13): T = t sqrt(g/H), Y = y/H,
+P = p/(rho0 g H), Phi = 2F/(rho0 g H^2).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import difflib
+import hashlib
+import itertools
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+import xarray as xr
+
+#: Sweep keys every study has (run dims dx, wall_distance; filter dim tau).
+REQUIRED_SWEEP = ("dx", "wall_distance", "tau")
+#: Order of the run dimensions in directory names and in study.nc (others follow, sorted).
+LEADING_RUN_DIMS = ("dx", "wall_distance")
+#: Modules of the solver package that do NOT change a simulation's result: editing them
+#: must not re-run simulations (see :func:`source_hash`).
+POSTPROCESSING_MODULES = ("study.py", "figures.py", "filters.py", "validation.py", "plotting.py")
+
+ENGINE = "netcdf4"
+
+SCHEMA_PATH = Path("workflow") / "schemas" / "config.schema.yaml"
+
+
+class StudyConfigError(ValueError):
+    """A user error in the study configuration (names the offending key)."""
+
+
+# ---------------------------------------------------------------------------------------------
+# formatting of wildcard values
+# ---------------------------------------------------------------------------------------------
+def format_value(value) -> str:
+    """Stable text of a swept value for directory names (``dx~0.006``).
+
+    Floats use the shortest round-trip positional form without exponent or trailing zeros
+    (0.006 -> '0.006', 1.0 -> '1', 1e-5 -> '0.00001'), so 0.0060 and 6e-3 name the same run.
+    """
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        if not math.isfinite(v):
+            raise ValueError(f"cannot name a non-finite value {v!r}")
+        text = np.format_float_positional(v, trim="-")
+        return "0" if text in ("-0", "0") else text
+    return str(value)
+
+
+def run_id(values: Mapping[str, Any], dims: Sequence[str]) -> str:
+    """Directory name of one run: ``dx~0.006/wall_distance~1.01[/key~value...]``."""
+    return "/".join(f"{d}~{format_value(values[d])}" for d in dims)
+
+
+# ---------------------------------------------------------------------------------------------
+# schema (generated from solver.config.PARAMETERS)
+# ---------------------------------------------------------------------------------------------
+def _parameters():
+    from solver.config import PARAMETERS
+
+    return PARAMETERS
+
+
+def _number_schema(p, *, integer: bool) -> dict:
+    s: dict[str, Any] = {"type": "integer" if integer else "number"}
+    if p.minimum is not None:
+        s["minimum"] = p.minimum
+    if p.maximum is not None:
+        s["maximum"] = p.maximum
+    if p.exclusive_minimum is not None:
+        s["exclusiveMinimum"] = p.exclusive_minimum
+    if p.exclusive_maximum is not None:
+        s["exclusiveMaximum"] = p.exclusive_maximum
+    return s
+
+
+def param_schema(p) -> dict:
+    """JSON-schema property of one case parameter (type, range, description, unit, default)."""
+    if p.kind.startswith("list"):
+        s: dict[str, Any] = {"type": "array", "minItems": 1,
+                             "items": _number_schema(p, integer=p.kind == "list[int]")}
+    else:
+        s = _number_schema(p, integer=p.kind == "int")
+    s["description"] = f"{p.description} (solver key {p.dotted})"
+    s["unit"] = p.unit
+    s["default"] = list(p.default) if isinstance(p.default, (list, tuple)) else p.default
+    return s
+
+
+def sweepable(p) -> bool:
+    """Only scalar case keys can be swept."""
+    return not p.kind.startswith("list")
+
+
+#: Defaults of the required sweep lists (the default study, config/config.yaml).
+SWEEP_DEFAULTS = {"dx": [0.012, 0.0085, 0.006], "wall_distance": [0.6, 0.8, 1.01, 1.3, 1.6],
+                  "tau": [0.001, 0.002, 0.004]}
+
+
+def config_schema(parameters: Mapping | None = None) -> dict:
+    """The workflow's config schema; ``case`` and ``sweep`` are generated from PARAMETERS.
+
+    ``workflow/scripts/make_schema.py`` writes it to ``workflow/schemas/config.schema.yaml``;
+    ``tests/test_workflow.py`` checks that the committed file equals this.
+    """
+    params = dict(parameters if parameters is not None else _parameters())
+    case_props = {name: param_schema(p) for name, p in params.items()}
+    sweep_props: dict[str, Any] = {}
+    for name, p in params.items():
+        if not sweepable(p):
+            continue
+        item = {k: v for k, v in param_schema(p).items() if k not in ("description", "unit", "default")}
+        prop = {"type": "array", "minItems": 1, "uniqueItems": True, "items": item,
+                "description": f"values of case key '{name}' to sweep: {p.description}",
+                "unit": p.unit}
+        if name in SWEEP_DEFAULTS:
+            prop["default"] = SWEEP_DEFAULTS[name]
+            prop["description"] += " (required)"
+        else:
+            prop["description"] += " (optional; default: not swept, the case value is used)"
+        sweep_props[name] = prop
+    sweep_props["tau"] = {
+        "type": "array", "minItems": 1, "uniqueItems": True,
+        "items": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1.0},
+        "description": "smoothing time periods tau of the Gaussian time filter, paper eq. (8); each "
+                       "simulation is filtered once per tau (no re-simulation) (required)",
+        "unit": "s", "default": SWEEP_DEFAULTS["tau"]}
+    sweep_props = {k: sweep_props[k] for k in
+                   [*REQUIRED_SWEEP, *sorted(k for k in sweep_props if k not in REQUIRED_SWEEP)]}
+
+    def obj(description, props, required=()):
+        out = {"type": "object", "description": description, "unit": "-", "additionalProperties": False,
+               "properties": props}
+        if required:
+            out["required"] = list(required)
+        return out
+
+    t_end_rule = obj(
+        "end time of each run scales with the wall distance: t_end(L) = case.t_end + "
+        "(L - reference_distance)/H / front_speed, so that a farther wall still sees the rolling-wave "
+        "impact; not applied when t_end is swept",
+        {
+            "enabled": {"type": "boolean", "default": True, "unit": "-",
+                        "description": "apply the rule (false: every run ends at case.t_end)"},
+            "reference_distance": {"type": "number", "minimum": 0.0, "maximum": 50.0, "default": 1.01,
+                                   "unit": "m", "description": "wall distance at which t_end = case.t_end "
+                                   "(Lobovsky et al. 2014 tank: 1.01 m, T = 8 covers the rolling wave)"},
+            "front_speed": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 10.0,
+                            "default": 1.4142, "unit": "1",
+                            "description": "assumed surge-front speed U = u/sqrt(g H); sqrt(2) is a "
+                                           "conservative (slow) value below the Ritter speed 2, so the "
+                                           "extra time is not underestimated"},
+        })
+    metrics = obj(
+        "per-run metrics computed from the filtered signals (solver.study.run_metrics)",
+        {
+            "impact_sensor": {"type": "string", "pattern": "^P[1-9][0-9]*$", "default": "P1", "unit": "-",
+                              "description": "sensor whose first valid reading above impact_threshold "
+                                             "defines the impact time T_impact"},
+            "impact_threshold": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 10.0,
+                                 "default": 0.1, "unit": "1",
+                                 "description": "non-dimensional pressure P = p/(rho0 g H) that marks "
+                                                "the surge impact at impact_sensor"},
+            "first_peak_drop": {"type": "number", "exclusiveMinimum": 0.0, "exclusiveMaximum": 1.0,
+                                "default": 0.1, "unit": "1",
+                                "description": "the first force peak after impact is the running "
+                                               "maximum of Phi once Phi has dropped by this fraction "
+                                               "below it"},
+            "first_peak_min_fraction": {"type": "number", "minimum": 0.0, "maximum": 1.0,
+                                        "default": 0.2, "unit": "1",
+                                        "description": "a first-peak candidate must reach this fraction "
+                                                       "of the largest force after impact (ignores "
+                                                       "noise wiggles at the very start of the impact)"},
+            "dT": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1.0, "default": 0.005,
+                   "unit": "1",
+                   "description": "step of the common non-dimensional time grid T of the Phi and P "
+                                  "time series in study.nc"},
+        })
+    figures = obj(
+        "study figures (solver.figures)",
+        {
+            "tau": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "default": None, "unit": "s",
+                    "description": "filter period used by the single-tau figures (force history, "
+                                   "pressure maps, dx convergence); must be one of sweep.tau; null: "
+                                   "the median of sweep.tau"},
+            "dpi": {"type": "integer", "minimum": 50, "maximum": 600, "default": 120, "unit": "1",
+                    "description": "resolution of the PNG figures (dots per inch)"},
+            "pressure_map_vmax": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "default": None,
+                                  "unit": "1", "description": "upper end of the colour scale of the "
+                                  "P(Y, T) maps; null: the largest filtered P_wall of the runs shown"},
+        })
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "dambreak-sph parameter study",
+        "description": "Config of the Snakemake parameter study (config/config.yaml). GENERATED by "
+                       "workflow/scripts/make_schema.py from solver.config.PARAMETERS; do not edit "
+                       "by hand.",
+        "type": "object",
+        "additionalProperties": False,
+        "required": ["sweep"],
+        "properties": {
+            "case": {**obj("base case: any solver case key by its leaf name (flat, e.g. 'dx', "
+                           "'alpha'); keys not given take the solver defaults", case_props),
+                     "default": {}},
+            "sweep": obj("lists of values; the cartesian product is run (dx, wall_distance, other case "
+                         "keys: one simulation each; tau: one filtering per simulation)",
+                         sweep_props, required=REQUIRED_SWEEP),
+            "t_end_rule": {**t_end_rule, "default": {}},
+            "metrics": {**metrics, "default": {}},
+            "figures": {**figures, "default": {}},
+            "numba_cache_dir": {"type": "string", "minLength": 1, "default": ".numba_cache", "unit": "-",
+                                "description": "NUMBA_CACHE_DIR of the simulations (relative to the "
+                                               "working directory); compiled once by the warmup rule"},
+        },
+    }
+
+
+def schema_yaml(parameters: Mapping | None = None) -> str:
+    import yaml
+
+    header = ("# GENERATED by workflow/scripts/make_schema.py from solver.config.PARAMETERS.\n"
+              "# Do not edit by hand: run `python workflow/scripts/make_schema.py`.\n")
+    return header + yaml.safe_dump(config_schema(parameters), sort_keys=False, width=100,
+                                   allow_unicode=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# config validation (clear, one-line messages that name the key)
+# ---------------------------------------------------------------------------------------------
+_NUMBER_LIKE = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+
+
+def _where(path) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "<top level>"
+
+
+def _schema_at(schema: dict, path) -> dict:
+    s = schema
+    for part in path:
+        if isinstance(part, int):
+            s = s.get("items", {})
+        else:
+            s = s.get("properties", {}).get(part, {})
+    return s
+
+
+def fill_defaults(config: dict, schema: dict) -> dict:
+    """Fill missing keys with their schema defaults (not inside ``case``: the solver defaults
+    apply there, and not optional sweep keys)."""
+    out = dict(config)
+    for key, sub in schema.get("properties", {}).items():
+        if key == "case":
+            out.setdefault("case", {})
+            continue
+        if key not in out and "default" in sub:
+            out[key] = copy.deepcopy(sub["default"])
+        if sub.get("type") == "object" and isinstance(out.get(key), dict) and key != "sweep":
+            out[key] = fill_defaults(out[key], sub)
+    return out
+
+
+def check_config(config: Mapping, schema: dict) -> dict:
+    """Validate ``config`` against ``schema``; return a copy with defaults filled in.
+
+    Raises :class:`StudyConfigError` with a one-line message naming the key for: unknown
+    keys (with a "did you mean"), wrong types (and the YAML pitfall ``1e-3`` read as a
+    string), values out of range, empty lists, a key both in ``case`` and ``sweep``.
+    """
+    import jsonschema
+
+    if not isinstance(config, Mapping):
+        raise StudyConfigError("the config must be a mapping of keys (case, sweep, ...)")
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(dict(config)), key=lambda e: (len(e.absolute_path),
+                                                                         list(map(str, e.absolute_path))))
+    if errors:
+        raise StudyConfigError(_message(errors[0], schema))
+    cfg = fill_defaults(dict(config), schema)
+    both = sorted(set(cfg.get("case") or {}) & set(cfg["sweep"]))
+    if both:
+        raise StudyConfigError(f"config key '{both[0]}' is given both in case and in sweep: "
+                               f"keep it in one place (sweep.{both[0]} overrides the base case)")
+    return cfg
+
+
+def _message(err, schema) -> str:
+    path = list(err.absolute_path)
+    where = _where(path)
+    val = err.instance
+    sub = _schema_at(schema, path)
+    unit = sub.get("unit")
+    info = f" [{unit}]" if unit not in (None, "-") else ""
+    if err.validator == "additionalProperties":
+        allowed = sorted(_schema_at(schema, path).get("properties", {}))
+        extra = sorted(set(val) - set(allowed)) if isinstance(val, Mapping) else []
+        key = extra[0] if extra else "?"
+        full = f"{where}.{key}" if path else key
+        close = difflib.get_close_matches(str(key), allowed, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        return f"unknown config key '{full}'{hint} (allowed under {where}: {', '.join(allowed)})"
+    if err.validator == "type":
+        want = err.validator_value
+        want = " or ".join(want) if isinstance(want, list) else want
+        if isinstance(val, str) and _NUMBER_LIKE.match(val.strip()) and (
+                "number" in str(err.validator_value) or "integer" in str(err.validator_value)):
+            return (f"config key '{where}' = '{val}' is a string, not a number: YAML reads exponent "
+                    f"numbers without a decimal point (like 1e-3) as text; write 1.0e-3{info}")
+        return f"config key '{where}' must be of type {want}, got {type(val).__name__} {val!r}{info}"
+    if err.validator in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
+        op = {"minimum": ">=", "maximum": "<=", "exclusiveMinimum": ">",
+              "exclusiveMaximum": "<"}[err.validator]
+        return (f"config key '{where}' = {val!r} is out of range: must be {op} {err.validator_value}"
+                f"{info}")
+    if err.validator == "minItems":
+        return f"config key '{where}' must be a non-empty list, got {val!r}{info}"
+    if err.validator == "uniqueItems":
+        return f"config key '{where}' lists a value twice: {val!r}"
+    if err.validator == "required":
+        return f"config key '{where}' misses required key: {err.message}"
+    return f"config key '{where}': {err.message}"
+
+
+# ---------------------------------------------------------------------------------------------
+# the t_end rule
+# ---------------------------------------------------------------------------------------------
+def t_end_for(wall_distance: float, column_height: float, t_end_ref: float = 8.0,
+              reference_distance: float = 1.01, front_speed: float = math.sqrt(2.0)) -> float:
+    """Non-dimensional end time of a run with the downstream wall at ``wall_distance`` [m].
+
+    The Lobovský tank (wall 1.01 m from the column) needs T = 8 to show the rolling-wave
+    impact (paper Figs. 3-4, T ~ 6-6.5). A wall farther away is hit later by the extra
+    travel time of the surge front, (L - L_ref)/H in units of H, at the non-dimensional
+    front speed U = u/sqrt(gH) (default sqrt(2), deliberately below the Ritter value 2 so
+    the extra time is not underestimated):
+
+        t_end(L) = t_end_ref + (L - L_ref) / H / U     (rounded to 1e-4)
+
+    For L < L_ref the end time shrinks by the same rule (never below half of t_end_ref).
+    """
+    t = t_end_ref + (wall_distance - reference_distance) / column_height / front_speed
+    return round(max(t, 0.5 * t_end_ref), 4)
+
+
+# ---------------------------------------------------------------------------------------------
+# the study (expanded sweep)
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class Study:
+    """The expanded sweep: run ids -> flat case dicts, taus, dims."""
+
+    config: dict
+    run_dims: list[str]
+    taus: list[float]
+    runs: dict[str, dict] = field(default_factory=dict)     # run id -> flat case (resolved)
+    run_values: dict[str, dict] = field(default_factory=dict)  # run id -> swept values
+
+    @classmethod
+    def from_config(cls, config: Mapping, check_cases: bool = True) -> "Study":
+        cfg = dict(config)
+        sweep = dict(cfg["sweep"])
+        base = dict(cfg.get("case") or {})
+        others = sorted(k for k in sweep if k not in REQUIRED_SWEEP)
+        run_dims = [*LEADING_RUN_DIMS, *others]
+        params = _parameters()
+        taus = [float(t) for t in sweep["tau"]]
+        study = cls(config=cfg, run_dims=run_dims, taus=taus)
+        seen: dict[str, str] = {}
+        for combo in itertools.product(*(sweep[d] for d in run_dims)):
+            values = {d: _canonical(params[d], v) for d, v in zip(run_dims, combo)}
+            case = {**base, **values}
+            rule = cfg.get("t_end_rule") or {}
+            if "t_end" not in sweep and rule.get("enabled", True):
+                h = float(case.get("column_height", params["column_height"].default))
+                case["t_end"] = t_end_for(
+                    values["wall_distance"], h,
+                    float(case.get("t_end", params["t_end"].default)),
+                    float(rule.get("reference_distance", 1.01)),
+                    float(rule.get("front_speed", math.sqrt(2.0))))
+            rid = run_id(values, run_dims)
+            if rid in seen:
+                raise StudyConfigError(f"sweep values {values} and {seen[rid]} give the same run "
+                                       f"directory '{rid}'")
+            seen[rid] = str(values)
+            if check_cases:
+                case = resolve_case(case, where=rid)
+            study.runs[rid] = case
+            study.run_values[rid] = values
+        ftau = (cfg.get("figures") or {}).get("tau")
+        if ftau is not None and not any(math.isclose(float(ftau), t, rel_tol=1e-9) for t in taus):
+            raise StudyConfigError(f"config key 'figures.tau' = {ftau} must be one of sweep.tau {taus}")
+        return study
+
+    # -- names ---------------------------------------------------------------------------------
+    @property
+    def run_ids(self) -> list[str]:
+        return list(self.runs)
+
+    @property
+    def tau_ids(self) -> list[str]:
+        return [format_value(t) for t in self.taus]
+
+    def tau_value(self, tau_id: str) -> float:
+        for t in self.taus:
+            if format_value(t) == tau_id:
+                return t
+        raise KeyError(tau_id)
+
+    @property
+    def figure_tau(self) -> float:
+        t = (self.config.get("figures") or {}).get("tau")
+        if t is None:
+            t = float(np.sort(self.taus)[(len(self.taus) - 1) // 2])
+        return float(t)
+
+    def group_of(self, rid: str) -> str:
+        """Run id without its wall_distance part (one pressure-map figure per group)."""
+        vals = self.run_values[rid]
+        return run_id(vals, [d for d in self.run_dims if d != "wall_distance"])
+
+    @property
+    def groups(self) -> list[str]:
+        return list(dict.fromkeys(self.group_of(r) for r in self.runs))
+
+    def runs_in_group(self, group: str) -> list[str]:
+        return [r for r in self.runs if self.group_of(r) == group]
+
+    def nested_case(self, rid: str) -> dict:
+        return nested_case(self.runs[rid])
+
+    def max_t_end(self) -> float:
+        return max(float(c.get("t_end", 8.0)) for c in self.runs.values())
+
+
+def _canonical(p, value):
+    return int(value) if p.kind == "int" else float(value)
+
+
+def resolve_case(flat: Mapping, where: str = "case") -> dict:
+    """Validate a flat case with the solver (``Case.from_dict``) and return its flat form.
+
+    The solver's cross-key checks (e.g. at least 10 particles across the column) then fail at
+    parse time with the solver's message, prefixed with the run it concerns.
+    """
+    from solver.config import Case, ConfigError
+
+    try:
+        case = Case.from_dict(dict(flat))
+    except ConfigError as err:
+        raise StudyConfigError(f"run {where}: {err}") from None
+    return case.flat()
+
+
+def nested_case(flat: Mapping) -> dict:
+    """Flat leaf names -> the solver's nested groups (the case YAML of a run)."""
+    params = _parameters()
+    out: dict[str, dict] = {}
+    for key, val in flat.items():
+        out.setdefault(params[key].group, {})[key] = list(val) if isinstance(val, tuple) else val
+    return out
+
+
+def load_schema(path=None) -> dict:
+    """The committed config schema (``workflow/schemas/config.schema.yaml``)."""
+    import yaml
+
+    with open(path or SCHEMA_PATH) as fh:
+        return yaml.safe_load(fh)
+
+
+def group_file_name(group: str) -> str:
+    """File name (no '/') of a run group: 'dx~0.012/alpha~0.02' -> 'dx~0.012_alpha~0.02'."""
+    return group.replace("/", "_")
+
+
+def group_from_file_name(study: "Study", name: str) -> str:
+    for g in study.groups:
+        if group_file_name(g) == name:
+            return g
+    raise KeyError(name)
+
+
+# ---------------------------------------------------------------------------------------------
+# cluster resources (estimates; SLURM runtime and memory of the simulate rule)
+# ---------------------------------------------------------------------------------------------
+#: Measured throughput of the solver, 1 thread (2-core dev machine, dx = 0.012 m: 1.98e6)
+#: [particle-steps per second and thread].
+PARTICLE_STEPS_PER_S = 2.0e6
+
+
+def cost_estimate(case: Mapping) -> dict[str, float]:
+    """Rough particle count, step count and sample count of a run (flat case, SI units)."""
+    g = float(case.get("g", 9.81))
+    H = float(case.get("column_height", 0.3))
+    dx = float(case["dx"])
+    n_fluid = float(case.get("column_length", 0.6)) * H / dx ** 2
+    tank = float(case.get("column_length", 0.6)) + float(case["wall_distance"])
+    n_wall_particles = 3 * (tank + 2 * float(case.get("tank_height", 0.8))) / dx
+    c0 = float(case.get("c0_factor", 10.0)) * math.sqrt(2 * g * H)
+    dt = float(case.get("cfl", 0.25)) * float(case.get("h_factor", 1.0)) * dx / c0
+    t_end = float(case.get("t_end", 8.0)) * math.sqrt(H / g)
+    n_steps = t_end / dt
+    n_samples = n_steps / float(case.get("sample_every", 5))
+    n_y_wall = float(case.get("tank_height", 0.8)) / dx
+    return {"particles": n_fluid + n_wall_particles, "steps": n_steps, "samples": n_samples,
+            "y_wall": n_y_wall}
+
+
+def runtime_minutes(case: Mapping, threads: int = 1) -> int:
+    """SLURM runtime request [min] of one simulation: 3x the estimate (parallel efficiency 0.7
+    per extra thread) + 10 min."""
+    c = cost_estimate(case)
+    speed = PARTICLE_STEPS_PER_S * (1 + 0.7 * (max(int(threads), 1) - 1))
+    return int(math.ceil(3 * c["particles"] * c["steps"] / speed / 60 + 10))
+
+
+def memory_mb(case: Mapping) -> int:
+    """Memory request [MB] of one simulation: wall-array time series (p, n, P and copies) + 1 GB."""
+    c = cost_estimate(case)
+    return int(math.ceil(1000 + 6 * 8 * c["y_wall"] * c["samples"] / 1e6))
+
+
+@contextlib.contextmanager
+def redirect_output(path):
+    """Send this process's stdout and stderr (file descriptors 1 and 2, so also C-level output)
+    to ``path`` (a Snakemake job's log) for the duration of the block."""
+    import sys
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = os.dup(1), os.dup(2)
+    with open(path, "a") as log:
+        os.dup2(log.fileno(), 1)
+        os.dup2(log.fileno(), 2)
+        try:
+            yield
+        except BaseException:
+            import traceback
+
+            traceback.print_exc()
+            raise
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            os.close(saved[0])
+            os.close(saved[1])
+
+
+# ---------------------------------------------------------------------------------------------
+# source hashes (rerun rule)
+# ---------------------------------------------------------------------------------------------
+def source_hash(files: Iterable[str | os.PathLike] | None = None, *, exclude: Sequence[str] = ()) -> str:
+    """sha256 (16 hex digits) over the solver's source files.
+
+    With ``files`` None: every ``*.py`` of the installed ``solver`` package except ``exclude``
+    (file names). The simulate rule takes ``source_hash(exclude=POSTPROCESSING_MODULES)`` as a
+    param, so a solver change re-runs the simulations (params rerun trigger) while editing
+    post-processing code or a plotting script does not.
+    """
+    import solver
+
+    root = Path(solver.__file__).resolve().parent
+    if files is None:
+        paths = sorted(p for p in root.rglob("*.py") if "__pycache__" not in p.parts
+                       and p.name not in set(exclude))
+    else:
+        paths = sorted(Path(f) if Path(f).is_absolute() else root / f for f in files)
+    h = hashlib.sha256()
+    for p in paths:
+        if not p.exists():
+            continue
+        h.update(str(p.relative_to(root) if p.is_relative_to(root) else p.name).encode())
+        h.update(b"\0")
+        h.update(p.read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()[:16]
+
+
+# ---------------------------------------------------------------------------------------------
+# per-run metrics
+# ---------------------------------------------------------------------------------------------
+def impact_index(P: np.ndarray, threshold: float) -> int | None:
+    """Index of the first valid (finite) reading above ``threshold``; None if there is none."""
+    P = np.asarray(P, dtype=float)
+    hit = np.flatnonzero(np.isfinite(P) & (P > threshold))
+    return int(hit[0]) if hit.size else None
+
+
+def first_peak_index(phi: np.ndarray, start: int = 0, drop: float = 0.1,
+                     min_fraction: float = 0.2) -> int | None:
+    """Index of the first force peak at or after ``start``.
+
+    A peak is the running maximum M of Phi (from ``start``) at the first sample where Phi
+    has fallen to (1 - drop) M or below, with M >= min_fraction * max(Phi[start:]). When the
+    force never drops that far the first peak is the overall maximum after ``start``.
+    So Phi[first] <= max(Phi) always holds. NaN samples are ignored.
+    """
+    phi = np.asarray(phi, dtype=float)[start:]
+    finite = np.isfinite(phi)
+    if not finite.any():
+        return None
+    x = np.where(finite, phi, -np.inf)
+    gmax = float(x.max())
+    run_max = np.maximum.accumulate(x)
+    ok = finite & (run_max >= min_fraction * gmax) & (run_max > 0) & (x <= (1.0 - drop) * run_max)
+    hits = np.flatnonzero(ok)
+    if hits.size:
+        k = int(hits[0])
+        return start + int(np.argmax(x[: k + 1]))
+    return start + int(np.argmax(x))
+
+
+def _nan_argmax(a: np.ndarray):
+    a = np.asarray(a, dtype=float)
+    if not np.isfinite(a).any():
+        return None
+    return int(np.nanargmax(a))
+
+
+def common_grid(T_last: float, dT: float) -> np.ndarray:
+    """Common non-dimensional time grid 0, dT, 2 dT, ... <= T_last (rounded, so the grids of
+    different runs share their points exactly)."""
+    n = int(math.floor(T_last / dT + 1e-9)) + 1
+    return np.round(np.arange(n) * dT, 10)
+
+
+def on_grid(T: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Linear interpolation onto ``grid``; NaN outside the record and next to NaN samples."""
+    T = np.asarray(T, dtype=float)
+    values = np.asarray(values, dtype=float)
+    out = np.interp(grid, T, values, left=np.nan, right=np.nan)
+    out[(grid < T[0] - 1e-12) | (grid > T[-1] + 1e-12)] = np.nan
+    return out
+
+
+#: Per-run (tau-independent) quantities copied from the run file's attributes.
+RUN_ATTRS = {
+    "t_end": ("1", "end time of the run T_end (non-dimensional, see the t_end rule)"),
+    "wall_time_s": ("s", "wall-clock time of the simulation"),
+    "n_fluid": ("1", "number of fluid particles"),
+    "n_steps": ("1", "number of time steps"),
+    "dt_mean": ("s", "mean time step"),
+    "mach_max": ("1", "largest Mach number |v|/c0 seen"),
+    "c0": ("m s-1", "speed of sound"),
+    "x_wall": ("m", "x of the downstream wall face from the upstream wall face"),
+}
+
+
+def _select_tau(ds: xr.Dataset, tau: float | None) -> tuple[xr.Dataset, float]:
+    if "tau" in ds.dims:
+        if tau is None:
+            if ds.sizes["tau"] != 1:
+                raise ValueError("the filtered file holds several tau: pass tau")
+            ds = ds.isel(tau=0)
+        else:
+            ds = ds.sel(tau=tau, method="nearest")
+    elif tau is None:
+        tau = float(ds.attrs.get("tau", np.nan))
+    tau = float(ds["tau"]) if "tau" in ds.coords else float(tau)
+    return ds, tau
+
+
+def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str, Any] | None = None,
+                impact_sensor: str = "P1", impact_threshold: float = 0.1, first_peak_drop: float = 0.1,
+                first_peak_min_fraction: float = 0.2, dT: float = 0.005) -> xr.Dataset:
+    """Metrics of one filtered run at one tau (contracts.md "Filtered file").
+
+    Returns a Dataset with scalar coordinates ``coords`` (the swept values) and ``tau``, and
+    variables Phi_max, T_Phi_max, Phi_first_peak, T_first_peak, T_impact, P_max(sensor),
+    T_P_max(sensor), P_corner_max, Y_P_corner_max, T_P_corner_max, the per-run quantities of
+    :data:`RUN_ATTRS`, and Phi(T), P(sensor, T) on the common grid of step ``dT``.
+    """
+    ds, tau = _select_tau(ds, tau)
+    T = np.asarray(ds["T"].values, dtype=float)
+    phi = np.asarray(ds["Phi"].values, dtype=float)
+    P = ds["P"].transpose("sensor", "time")
+    sensors = [str(s) for s in P["sensor"].values]
+    if impact_sensor not in sensors:
+        raise ValueError(f"impact sensor {impact_sensor!r} is not in the file's sensors {sensors}")
+    Pv = np.asarray(P.values, dtype=float)
+
+    nan = float("nan")
+    i_imp = impact_index(Pv[sensors.index(impact_sensor)], impact_threshold)
+    i_max = _nan_argmax(phi)
+    i_first = first_peak_index(phi, i_imp, first_peak_drop, first_peak_min_fraction) \
+        if i_imp is not None else None
+
+    def at(arr, i):
+        return float(arr[i]) if i is not None else nan
+
+    p_max = np.full(len(sensors), nan)
+    t_p_max = np.full(len(sensors), nan)
+    for k in range(len(sensors)):
+        i = _nan_argmax(Pv[k])
+        p_max[k], t_p_max[k] = at(Pv[k], i), at(T, i)
+
+    corner, y_corner, t_corner = nan, nan, nan
+    if "P_wall" in ds:
+        Pw = np.asarray(ds["P_wall"].transpose("y_wall", "time").values, dtype=float)
+        if np.isfinite(Pw).any():
+            iy, it = np.unravel_index(int(np.nanargmax(Pw)), Pw.shape)
+            corner = float(Pw[iy, it])
+            Yw = ds["Y_wall"].values if "Y_wall" in ds.coords else ds["y_wall"].values / float(
+                ds.attrs["column_height"])
+            y_corner, t_corner = float(Yw[iy]), float(T[it])
+
+    grid = common_grid(float(T[-1]), dT)
+    out = xr.Dataset(coords={"sensor": ("sensor", sensors), "T": ("T", grid)})
+    if "Y" in ds.coords:
+        out = out.assign_coords(Y=("sensor", np.asarray(ds["Y"].values, dtype=float)))
+
+    def scalar(name, value, units, long_name):
+        out[name] = xr.DataArray(value, attrs={"units": units, "long_name": long_name})
+
+    scalar("Phi_max", at(phi, i_max), "1", "largest filtered total force Phi = 2F/(rho0 g H^2) on the "
+           "downstream wall")
+    scalar("T_Phi_max", at(T, i_max), "1", "time T of Phi_max")
+    scalar("Phi_first_peak", at(phi, i_first), "1", "first peak of the filtered force Phi after impact")
+    scalar("T_first_peak", at(T, i_first), "1", "time T of Phi_first_peak")
+    scalar("T_impact", at(T, i_imp), "1", f"time T of the first valid {impact_sensor} reading above "
+           f"P = {impact_threshold:g} (surge impact)")
+    out["P_max"] = xr.DataArray(p_max, dims="sensor", attrs={
+        "units": "1", "long_name": "largest filtered sensor pressure P = p/(rho0 g H)"})
+    out["T_P_max"] = xr.DataArray(t_p_max, dims="sensor", attrs={"units": "1",
+                                                                 "long_name": "time T of P_max"})
+    scalar("P_corner_max", corner, "1", "largest filtered pressure P on the downstream-wall sensor array "
+           "(found in the corner right after impact)")
+    scalar("Y_P_corner_max", y_corner, "1", "height Y = y/H of P_corner_max")
+    scalar("T_P_corner_max", t_corner, "1", "time T of P_corner_max")
+    for name, (units, long_name) in RUN_ATTRS.items():
+        val = ds.attrs.get(name, nan)
+        try:
+            val = float(val)
+        except (TypeError, ValueError):
+            val = nan
+        scalar(name, val, units, long_name)
+    out["Phi"] = xr.DataArray(on_grid(T, phi, grid), dims="T", attrs={
+        "units": "1", "long_name": "filtered total force Phi on the downstream wall (NaN past the run's "
+        "end)"})
+    out["P"] = xr.DataArray(np.stack([on_grid(T, Pv[k], grid) for k in range(len(sensors))]),
+                            dims=("sensor", "T"), attrs={
+        "units": "1", "long_name": "filtered sensor pressure P (NaN where invalid or past the run's end)"})
+    out["T"].attrs.update(units="1", long_name="non-dimensional time T = t sqrt(g/H)")
+    scalars = {"tau": float(tau), **{k: v for k, v in (coords or {}).items()}}
+    out = out.assign_coords({k: v for k, v in scalars.items()})
+    out.attrs = {k: v for k, v in ds.attrs.items() if isinstance(v, (str, int, float, np.number))}
+    out.attrs.update(impact_sensor=impact_sensor, impact_threshold=float(impact_threshold),
+                     first_peak_drop=float(first_peak_drop),
+                     first_peak_min_fraction=float(first_peak_min_fraction), dT=float(dT))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# grid convergence
+# ---------------------------------------------------------------------------------------------
+def grid_convergence(h: Sequence[float], f: Sequence[float], safety: float = 1.25,
+                     max_iter: int = 100) -> dict[str, float]:
+    """Observed order, Richardson extrapolation and fine-grid GCI of the three finest grids.
+
+    Celik et al. (2008, J. Fluids Eng. 130, 078001) procedure for possibly non-constant refinement
+    ratios: h1 < h2 < h3, r21 = h2/h1, r32 = h3/h2, e21 = f2 - f1, e32 = f3 - f2,
+    p = |ln|e32/e21| + q(p)| / ln r21 with q(p) = ln((r21^p - s)/(r32^p - s)), s = sign(e32/e21);
+    f_ext = (r21^p f1 - f2)/(r21^p - 1); GCI_fine = Fs |(f1 - f2)/f1| / (r21^p - 1).
+    Returns NaNs (and ``oscillatory`` = 1 for s < 0) where it does not apply.
+    """
+    nan = float("nan")
+    res = {"order": nan, "extrapolated": nan, "gci_fine": nan, "oscillatory": nan}
+    pts = sorted((float(a), float(b)) for a, b in zip(h, f) if np.isfinite(a) and np.isfinite(b))
+    if len(pts) < 3:
+        return res
+    (h1, f1), (h2, f2), (h3, f3) = pts[:3]
+    r21, r32 = h2 / h1, h3 / h2
+    e21, e32 = f2 - f1, f3 - f2
+    if r21 <= 1 or r32 <= 1 or e21 == 0 or e32 == 0:
+        return res
+    s = float(np.sign(e32 / e21))
+    res["oscillatory"] = float(s < 0)
+    p = abs(math.log(abs(e32 / e21))) / math.log(r21)
+    for _ in range(max_iter):
+        try:
+            q = math.log((r21 ** p - s) / (r32 ** p - s))
+        except (ValueError, ZeroDivisionError):
+            return res
+        p_new = abs(math.log(abs(e32 / e21)) + q) / math.log(r21)
+        if abs(p_new - p) < 1e-10:
+            p = p_new
+            break
+        p = p_new
+    if not math.isfinite(p) or p <= 0:
+        return res
+    rp = r21 ** p
+    res["order"] = p
+    res["extrapolated"] = (rp * f1 - f2) / (rp - 1)
+    res["gci_fine"] = safety * abs((f1 - f2) / f1) / (rp - 1) if f1 != 0 else nan
+    return res
+
+
+CONVERGENCE_VARIABLES = ("Phi_max", "Phi_first_peak", "P_corner_max")
+
+
+def add_convergence(study: xr.Dataset, variables: Sequence[str] = CONVERGENCE_VARIABLES) -> xr.Dataset:
+    """Add ``<var>_order``, ``<var>_extrapolated``, ``<var>_gci`` (over dx) when >= 3 dx are swept."""
+    if study.sizes.get("dx", 0) < 3:
+        return study
+    for var in variables:
+        if var not in study:
+            continue
+        da = study[var]
+        others = [d for d in da.dims if d != "dx"]
+        stacked = da.transpose("dx", *others).values.reshape(da.sizes["dx"], -1)
+        h = study["dx"].values
+        out = {k: np.full(stacked.shape[1], np.nan) for k in ("order", "extrapolated", "gci_fine")}
+        for j in range(stacked.shape[1]):
+            r = grid_convergence(h, stacked[:, j])
+            for k in out:
+                out[k][j] = r[k]
+        shape = [da.sizes[d] for d in others]
+        u = da.attrs.get("units", "1")
+        study[f"{var}_order"] = (others, out["order"].reshape(shape), {
+            "units": "1", "long_name": f"observed order of convergence of {var} in dx (three finest dx, "
+            "Celik et al. 2008)"})
+        study[f"{var}_extrapolated"] = (others, out["extrapolated"].reshape(shape), {
+            "units": u, "long_name": f"Richardson extrapolation of {var} to dx -> 0"})
+        study[f"{var}_gci"] = (others, out["gci_fine"].reshape(shape), {
+            "units": "1", "long_name": f"grid convergence index of {var} on the finest dx (relative, "
+            "safety factor 1.25)"})
+    return study
+
+
+# ---------------------------------------------------------------------------------------------
+# aggregation
+# ---------------------------------------------------------------------------------------------
+#: Run-file attributes that describe one run only (never global attributes of study.nc).
+PER_RUN_ATTRS = ("h", "tank_length", "dt_min", "dt_max", "n_boundary", "particle_steps_per_s",
+                 "numba_threads", "config_yaml", "filter_taus", "filter_taus_T")
+
+COORD_ATTRS = {
+    "dx": {"units": "m", "long_name": "initial particle spacing"},
+    "wall_distance": {"units": "m", "long_name": "distance from the water column to the downstream wall"},
+    "tau": {"units": "s", "long_name": "smoothing time period of the time filter, paper eq. (8)"},
+    "sensor": {"long_name": "pressure sensor on the downstream wall"},
+    "Y": {"units": "1", "long_name": "sensor height Y = y/H"},
+    "T": {"units": "1", "long_name": "non-dimensional time T = t sqrt(g/H)"},
+}
+
+
+def read_benchmark(path) -> dict[str, float]:
+    """The Snakemake benchmark TSV of a job: {'s': seconds, 'max_rss': MB, ...} (first row)."""
+    lines = [ln for ln in Path(path).read_text().splitlines() if ln.strip()]
+    if len(lines) < 2:
+        return {}
+    head, row = lines[0].split("\t"), lines[1].split("\t")
+    out = {}
+    for k, v in zip(head, row):
+        try:
+            out[k] = float(v)
+        except ValueError:
+            pass
+    return out
+
+
+def aggregate(metrics: Sequence[xr.Dataset], run_dims: Sequence[str],
+              benchmarks: Mapping[tuple, Mapping[str, float]] | None = None) -> xr.Dataset:
+    """Combine per-(run, tau) metric datasets into the study dataset.
+
+    Dims: ``run_dims`` (dx, wall_distance, other swept case keys) + ``tau`` + ``sensor`` + ``T``
+    (the union of the runs' grids; NaN past a run's end). Per-run quantities (:data:`RUN_ATTRS`,
+    benchmark) have no tau dim. Global attributes common to all inputs are kept
+    (``combine_attrs="drop_conflicts"``).
+    """
+    if not metrics:
+        raise ValueError("no metrics to aggregate")
+    dims = [*run_dims, "tau"]
+    values = {d: np.unique([float(m[d]) for m in metrics]) for d in dims}
+    longest = max(metrics, key=lambda m: m.sizes["T"])
+    grid = longest["T"].values
+    sensors = metrics[0]["sensor"].values
+    coords: dict[str, Any] = {d: (d, values[d], COORD_ATTRS.get(d, {"long_name": f"swept case key {d}"}))
+                              for d in dims}
+    coords["sensor"] = ("sensor", sensors, COORD_ATTRS["sensor"])
+    if "Y" in metrics[0].coords:
+        coords["Y"] = ("sensor", metrics[0]["Y"].values, COORD_ATTRS["Y"])
+    coords["T"] = ("T", grid, COORD_ATTRS["T"])
+    arrays: dict[str, tuple[list[str], np.ndarray, dict]] = {}
+    for name, var in metrics[0].data_vars.items():
+        own = list(var.dims)
+        sweep_dims = list(run_dims) if name in RUN_ATTRS else dims
+        vd = [d for d in own if d == "sensor"] + sweep_dims + [d for d in own if d == "T"]
+        shape = [len(sensors) if d == "sensor" else len(grid) if d == "T" else len(values[d]) for d in vd]
+        arrays[name] = (vd, np.full(shape, np.nan), dict(var.attrs))
+    filled = np.zeros([len(values[d]) for d in dims], dtype=bool)
+    for m in metrics:
+        if list(m["sensor"].values) != list(sensors):
+            raise ValueError("all runs must have the same sensors")
+        idx = {d: int(np.searchsorted(values[d], float(m[d]))) for d in dims}
+        if filled[tuple(idx[d] for d in dims)]:
+            raise ValueError(f"duplicate metrics for {({d: float(m[d]) for d in dims})}")
+        filled[tuple(idx[d] for d in dims)] = True
+        nT = m.sizes["T"]
+        if not np.array_equal(m["T"].values, grid[:nT]):
+            raise ValueError("the runs' T grids differ (different metrics.dT?)")
+        for name, (vd, arr, _) in arrays.items():
+            src = m[name]
+            key = []
+            for d in vd:
+                if d == "sensor":
+                    key.append(slice(None))
+                elif d == "T":
+                    key.append(slice(0, nT))
+                else:
+                    key.append(idx[d])
+            src_dims = [d for d in vd if d in ("sensor", "T")]
+            arr[tuple(key)] = src.transpose(*src_dims).values if src_dims else float(src)
+    out = xr.Dataset({k: (vd, arr, attrs) for k, (vd, arr, attrs) in arrays.items()}, coords=coords)
+    if benchmarks:
+        for field_, (units, long_name) in {"s": ("s", "wall-clock time of the simulate job (Snakemake "
+                                                      "benchmark)"),
+                                           "max_rss": ("MB", "peak memory (RSS) of the simulate job")}.items():
+            arr = np.full([len(values[d]) for d in run_dims], np.nan)
+            for key, bench in benchmarks.items():
+                if field_ in bench:
+                    arr[tuple(int(np.searchsorted(values[d], float(v))) for d, v in zip(run_dims, key))] = \
+                        bench[field_]
+            out[f"benchmark_{field_}"] = (list(run_dims), arr, {"units": units, "long_name": long_name})
+    # global attributes: those equal in all inputs (drop_conflicts)
+    attrs = dict(metrics[0].attrs)
+    for m in metrics[1:]:
+        for k in list(attrs):
+            if k not in m.attrs or not _same(attrs[k], m.attrs[k]):
+                del attrs[k]
+    for k in [*run_dims, "t_end", *RUN_ATTRS, *PER_RUN_ATTRS]:
+        attrs.pop(k, None)
+        attrs.pop(f"{k}_units", None)
+    attrs.update({
+        "Conventions": "CF-1.8",
+        "title": "dambreak-sph parameter study: pressure and force on the downstream wall",
+        "source": "dambreak-sph 2-D WCSPH solver, Snakemake workflow (solver.study.aggregate)",
+        "references": "P. Jancik, P. Safarik, T. Hyhlik: Evaluation of pressure and force after dam break "
+                      "using weakly compressible SPH; Lobovsky et al. (2014), J. Fluids Struct. 48",
+        "sweep_dims": " ".join(dims),
+        "comment": "non-dimensional: T = t sqrt(g/H), Y = y/H, P = p/(rho0 g H), Phi = 2F/(rho0 g H^2); "
+                   "NaN in Phi/P(T) past a run's end",
+    })
+    out.attrs = attrs
+    if "column_height" in attrs and "g" in attrs:  # H not swept: tau in units of sqrt(H/g) too
+        out = out.assign_coords(tau_T=("tau", values["tau"] * math.sqrt(float(attrs["g"]) / float(
+            attrs["column_height"])), {"units": "1", "long_name": "non-dimensional filter period "
+                                                                   "tau sqrt(g/H)"}))
+    return add_convergence(out)
+
+
+def _same(a, b) -> bool:
+    try:
+        return bool(np.all(a == b))
+    except Exception:  # noqa: BLE001
+        return False
+
+
+def write_dataset(ds: xr.Dataset, path) -> Path:
+    """Atomic netCDF4 write (temporary file in the same folder, then os.replace)."""
+    from solver.io import write_dataset as _write
+
+    return _write(ds, path)
+
+
+def open_dataset(path) -> xr.Dataset:
+    with xr.open_dataset(path, engine=ENGINE) as ds:
+        return ds.load()

@@ -1,0 +1,85 @@
+"""Naive O(N^2) numpy versions of the jitted kernels, written from the paper's equations."""
+
+import numpy as np
+
+SUPPORT = 3.0
+
+
+def w(r, h):
+    """Eq. (1), d = 2."""
+    r = np.asarray(r, float)
+    return np.where(r / h < SUPPORT, np.exp(-(r / h) ** 2) / (np.pi * h * h), 0.0)
+
+
+def grad_w(rx, ry, h):
+    """nabla_i W for (rx, ry) = x_i - x_j."""
+    wij = w(np.hypot(rx, ry), h)
+    return -2.0 * rx / h**2 * wij, -2.0 * ry / h**2 * wij
+
+
+def tait(rho, rho0, c0, gamma):
+    return c0**2 * rho0 / gamma * ((rho / rho0) ** gamma - 1.0)
+
+
+def rates(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, vol_w, h, c0, alpha, beta, delta, g):
+    """Eqs. (2), (3), (5) with Monaghan's Pi (mean sound speed c0), all pairs, fluid i."""
+    n = x.size
+    X = np.concatenate([x, xw]); Yy = np.concatenate([y, yw])
+    U = np.concatenate([u, uw]); V = np.concatenate([v, vw])
+    R = np.concatenate([rho, rhow]); Pp = np.concatenate([p, pw])
+    M = np.concatenate([m, rhow * vol_w])
+    vol = M / R
+    is_wall = np.r_[np.zeros(n, bool), np.ones(xw.size, bool)]
+    ax = np.zeros(n); ay = np.full(n, -g); dr = np.zeros(n)
+    for i in range(n):
+        rx = x[i] - X; ry = y[i] - Yy; r2 = rx**2 + ry**2
+        sel = (r2 > 0) & (r2 < (SUPPORT * h) ** 2)
+        gx, gy = grad_w(rx[sel], ry[sel], h)
+        uij = u[i] - U[sel]; vij = v[i] - V[sel]
+        # the wall is at rest in eq. (2); its free-slip ghost velocity enters Pi only
+        uc = np.where(is_wall[sel], u[i], uij); vc = np.where(is_wall[sel], v[i], vij)
+        dr[i] += np.sum(rho[i] * vol[sel] * (uc * gx + vc * gy))
+        dr[i] += np.sum(2 * delta * h * c0 * (R[sel] - rho[i]) * (-(rx[sel] * gx + ry[sel] * gy))
+                        / r2[sel] * vol[sel])
+        vr = uij * rx[sel] + vij * ry[sel]
+        mu = h * vr / (r2[sel] + 0.01 * h * h)
+        pi = np.where(vr < 0, (-alpha * c0 * mu + beta * mu**2) / (0.5 * (rho[i] + R[sel])), 0.0)
+        f = -M[sel] * (Pp[sel] / R[sel] ** 2 + p[i] / rho[i] ** 2 + pi)
+        ax[i] += np.sum(f * gx); ay[i] += np.sum(f * gy)
+    return ax, ay, dr
+
+
+def shepard(x, y, rho, m, xw, yw, rhow, vol_w, h):
+    """Eq. (6) over fluid and wall neighbours."""
+    X = np.concatenate([x, xw]); Yy = np.concatenate([y, yw])
+    M = np.concatenate([m, rhow * vol_w]); R = np.concatenate([rho, rhow])
+    out = np.empty(x.size)
+    for i in range(x.size):
+        wij = w(np.hypot(x[i] - X, y[i] - Yy), h)
+        out[i] = np.sum(M * wij) / np.sum(M / R * wij)
+    return out
+
+
+def sensor(xs, ys, x, y, p, h):
+    """Eq. (7) over fluid particles; returns (p_S, count)."""
+    ps = np.empty(len(xs)); n = np.empty(len(xs), int)
+    for s in range(len(xs)):
+        r = np.hypot(xs[s] - x, ys[s] - y)
+        wij = w(r, h)
+        n[s] = np.count_nonzero(r < SUPPORT * h)
+        ps[s] = np.sum(p * wij) / np.sum(wij) if wij.sum() > 0 else np.nan
+    return ps, n
+
+
+def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, h, g, rho0, c0, gamma):
+    """Adami et al. (2012) extrapolation, p_w >= 0, free-slip tangential velocity."""
+    pw = np.zeros(xw.size); uw = np.zeros(xw.size); vw = np.zeros(xw.size)
+    for k in range(xw.size):
+        wij = w(np.hypot(xw[k] - x, yw[k] - y), h) * np.pi * h * h
+        s = wij.sum()
+        if s > 0:
+            pw[k] = max((np.sum(p * wij) - g * np.sum(rho * (yw[k] - y) * wij)) / s, 0.0)
+            vt = (np.sum(u * wij) * txw[k] + np.sum(v * wij) * tyw[k]) / s
+            uw[k] = vt * txw[k]; vw[k] = vt * tyw[k]
+    rhow = rho0 * (1 + gamma * pw / (c0**2 * rho0)) ** (1 / gamma)
+    return uw, vw, rhow, pw

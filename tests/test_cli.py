@@ -1,0 +1,102 @@
+"""CLI contract: run / config / filter, bad input rejected before compute, atomic output."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from solver.config import PARAMETERS, Case, ConfigError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def cli(*args, cwd=None):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(ROOT / ".numba_cache"))
+    return subprocess.run([sys.executable, "-m", "solver", *args], capture_output=True, text=True,
+                          cwd=cwd, env=env, timeout=600)
+
+
+def test_config_prints_the_resolved_default_case():
+    r = cli("config")
+    assert r.returncode == 0
+    data = yaml.safe_load(r.stdout)
+    assert Case.from_dict(data) == Case()
+    for key in ("dx", "wall_distance", "column_length", "column_height", "t_end"):
+        assert any(key in grp for grp in data.values())
+    assert data["geometry"]["dx"] == 0.003 and data["geometry"]["wall_distance"] == 1.01
+
+
+def test_every_parameter_has_unit_and_description():
+    for p in PARAMETERS.values():
+        assert p.unit and len(p.description) > 10
+
+
+@pytest.mark.parametrize("override, words", [
+    ("dx=-0.01", ["geometry.dx", "> 0"]),
+    ("dx=0.05", ["geometry.dx", "too coarse", "0.03"]),
+    ("wall_distance=-1.0", ["geometry.wall_distance", ">= 0"]),
+    ("t_end=0", ["numerics.t_end", "> 0"]),
+    ("t_end=abc", ["numerics.t_end", "number"]),
+    ("no_such_key=1", ["unknown", "no_such_key"]),
+    ("reinit_every=2.5", ["numerics.reinit_every", "integer"]),
+])
+def test_bad_input_is_rejected_before_compute(tmp_path, override, words):
+    out = tmp_path / "run.nc"
+    r = cli("run", "--set", override, "--output", str(out))
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    for w in words:
+        assert w in r.stderr
+    assert not out.exists()
+
+
+def test_bad_case_file_types(tmp_path):
+    f = tmp_path / "case.yaml"
+    f.write_text("geometry:\n  dx: 1e-3\n")   # PyYAML reads 1e-3 as a string
+    r = cli("config", str(f))
+    assert r.returncode == 2 and "geometry.dx" in r.stderr and "1.0e-3" in r.stderr
+    f.write_text("geometry:\n  depth: 1.0\n")
+    r = cli("config", str(f))
+    assert r.returncode == 2 and "geometry.depth" in r.stderr
+    with pytest.raises(ConfigError, match="sensor_Y"):
+        Case.from_dict({"sensors": {"sensor_Y": []}})
+
+
+def test_run_and_filter_round_trip(tmp_path):
+    case = tmp_path / "case.yaml"
+    case.write_text("geometry:\n  dx: 0.03\n  wall_distance: 0.3\nnumerics:\n  t_end: 0.3\n")
+    run = tmp_path / "run.nc"
+    r = cli("run", str(case), "--set", "sample_every=2", "--output", str(run), "--threads", "1")
+    assert r.returncode == 0, r.stderr
+    with xr.open_dataset(run, engine="netcdf4") as ds:
+        for name in list(ds.data_vars) + list(ds.coords):
+            assert "units" in ds[name].attrs and "long_name" in ds[name].attrs, name
+        assert ds.attrs["dx"] == 0.03 and ds.attrs["dx_units"] == "m"
+        assert ds.attrs["sample_every"] == 2
+        for key in ("h", "c0", "dt_mean", "n_fluid", "n_boundary", "n_steps", "wall_time_s", "config_yaml",
+                    "versions", "git_commit", "mach_max"):
+            assert key in ds.attrs
+        assert Case.from_dict(yaml.safe_load(ds.attrs["config_yaml"])).geometry.dx == 0.03
+        assert list(ds.sensor.values) == ["P1", "P2", "P3", "P4"]
+        assert ds.T.values[-1] == pytest.approx(0.3)
+    filt = tmp_path / "filtered.nc"
+    r = cli("filter", str(run), "--tau", "0.002", "0.004", "--output", str(filt))
+    assert r.returncode == 0, r.stderr
+    with xr.open_dataset(filt, engine="netcdf4") as f:
+        assert f.sizes["tau"] == 2 and "Phi" in f and f["Phi"].dims == ("tau", "time")
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_unphysical_run_stops_with_message_and_no_file(tmp_path):
+    out = tmp_path / "run.nc"
+    # a huge time step (cfl beyond stability is refused by the config, so starve the sound speed)
+    r = cli("run", "--set", "dx=0.03", "--set", "c0_factor=3", "--set", "max_density_deviation=0.001",
+            "--set", "t_end=2", "--output", str(out), "--quiet")
+    assert r.returncode == 1
+    assert "density" in r.stderr and "no output" in r.stderr
+    assert not out.exists()

@@ -1,0 +1,113 @@
+"""Physics of whole runs: hydrostatic tank (pressure, sensors, force, energy), dam-break front, determinism."""
+
+import numpy as np
+import pytest
+
+from solver import geometry
+from solver.config import Case
+from solver.filters import filter_run
+from solver.simulate import simulate
+
+HYDRO = {"geometry": {"dx": 0.015, "column_length": 0.3, "wall_distance": 0.0, "tank_height": 0.45},
+         "numerics": {"t_end": 4.0}, "output": {"snapshot_T": [0.0, 1.0, 2.0, 3.0, 4.0]}}
+
+
+@pytest.fixture(scope="module")
+def hydro():
+    case = Case.from_dict(HYDRO)
+    return case, simulate(case, progress=False)
+
+
+def test_hydrostatic_bottom_pressure(hydro):
+    case, ds = hydro
+    rho0, g, H = case.physics.rho0, case.physics.g, case.geometry.column_height
+    late = ds["T"] > 2.0
+    # the lowest wall-array sensor sits at dx/2 above the bed: p = rho0 g (H - dx/2)
+    y0 = float(ds.y_wall[0])
+    p_bottom = float(ds.p_wall.isel(y_wall=0).where(late).mean())
+    assert p_bottom == pytest.approx(rho0 * g * (H - y0), rel=0.03)
+    # and the particle pressures follow rho0 g (H - y) in the interior
+    k = -1
+    y, p = ds.y_snap[k].values, ds.p_snap[k].values
+    interior = (y > 3 * float(ds.attrs["h"])) & (y < H - 3 * float(ds.attrs["h"]))
+    np.testing.assert_allclose(p[interior], rho0 * g * (H - y[interior]), atol=0.03 * rho0 * g * H)
+
+
+def test_hydrostatic_sensors_and_force_raw_and_filtered(hydro):
+    case, ds = hydro
+    late = ds["T"] > 2.0
+    Y = ds["Y"].values
+    P = ds["P"].where(late).mean("time").values
+    np.testing.assert_allclose(P, 1.0 - Y, rtol=0.03)
+    Phi = float(ds["Phi"].where(late).mean())
+    assert Phi == pytest.approx(1.0, abs=0.03)
+    f = filter_run(ds, [0.01 * case.time_scale])
+    Pf = f["P"].isel(tau=0).where(late).mean("time").values
+    np.testing.assert_allclose(Pf, 1.0 - Y, rtol=0.03)
+    assert float(f["Phi"].isel(tau=0).where(late).mean()) == pytest.approx(1.0, abs=0.03)
+    # no invalid readings below the surface
+    assert np.all(np.isfinite(ds["P"].where(late, 0.0).values))
+
+
+def _energy(case, ds, k):
+    ph = case.physics
+    m = geometry.build(case).mass
+    u, v, y, rho = (ds[n][k].values for n in ("u_snap", "v_snap", "y_snap", "rho_snap"))
+    B = case.c0 ** 2 * ph.rho0 / ph.gamma
+    e_int = B / ((ph.gamma - 1) * ph.rho0 ** ph.gamma) * rho ** (ph.gamma - 1) + B / rho
+    return np.sum(m * (0.5 * (u * u + v * v) + ph.g * y + e_int))
+
+
+def test_hydrostatic_energy_does_not_grow(hydro):
+    """Total (kinetic + potential + compressional) energy may only fall (viscous loss)."""
+    case, ds = hydro
+    E = np.array([_energy(case, ds, k) for k in range(ds.sizes["snapshot"])])
+    m_total = geometry.build(case).mass.sum()
+    scale = m_total * case.physics.g * case.geometry.column_height  # ~ potential energy
+    assert np.all(np.diff(E) <= 1e-4 * scale)
+    assert E[0] - E[-1] < 0.01 * scale
+    # the column stays at rest
+    speed = np.hypot(ds.u_snap[-1].values, ds.v_snap[-1].values)
+    assert speed.max() < 0.02 * case.v_ref
+
+
+@pytest.fixture(scope="module")
+def dambreak():
+    case = Case.from_dict({"geometry": {"dx": 0.012}, "numerics": {"t_end": 2.7},
+                           "output": {"snapshot_T": []}})
+    return case, simulate(case, progress=False)
+
+
+def test_front_reaches_downstream_wall_at_T_2_4(dambreak):
+    case, ds = dambreak
+    reached = ds["front_x"].values >= ds.attrs["x_wall"] - 1e-9
+    assert reached.any()
+    T_hit = float(ds["T"].values[np.argmax(reached)])
+    assert T_hit == pytest.approx(2.4, abs=0.2)
+    # front starts at the column face and moves monotonically downstream at first
+    fx = ds["front_x"].values
+    assert fx[0] == pytest.approx(case.geometry.column_length, abs=1e-9)
+    first = ds["T"].values < 2.0
+    assert np.all(np.diff(fx[first]) > -2 * case.geometry.dx)
+    # the column at the upstream wall falls
+    hl = ds["column_height_left"].values
+    assert hl[0] == pytest.approx(case.geometry.column_height, abs=1e-9)
+    assert hl[-1] < 0.8 * hl[0]
+
+
+def test_impact_shows_on_lowest_sensor(dambreak):
+    case, ds = dambreak
+    P1 = ds["P"].sel(sensor="P1")
+    T = ds["T"]
+    assert float(P1.where(T < 2.2).max()) < 0.05 or np.isnan(float(P1.where(T < 2.2).max()))
+    assert float(P1.where(T > 2.4).max()) > 1.0
+    assert 0.0 < ds.attrs["mach_max"] < 0.3
+
+
+def test_same_case_same_threads_is_bit_identical():
+    case = Case.from_dict({"geometry": {"dx": 0.02, "wall_distance": 0.3}, "numerics": {"t_end": 1.0},
+                           "output": {"snapshot_T": [1.0]}})
+    a = simulate(case, progress=False)
+    b = simulate(case, progress=False)
+    for name in ("p_sensor", "p_wall", "force", "front_x", "x_snap", "p_snap", "time"):
+        np.testing.assert_array_equal(a[name].values, b[name].values)
