@@ -23,7 +23,7 @@ from .neighbours import cell_of, row_range
 
 @njit(**JIT_PARALLEL)
 def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, cell_start,
-               x0, y0, inv_cell, ncx, ncy, h, g, rho0, c0, gamma,
+               x0, y0, inv_cell, ncx, ncy, reach, h, g, rho0, c0, gamma,
                uw, vw, rhow, pw):
     """Fill uw, vw [m s-1], rhow [kg m-3], pw [Pa] of every wall particle from the fluid (sorted)."""
     supp2 = (SUPPORT * h) ** 2
@@ -37,8 +37,8 @@ def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, cell_start,
         su = 0.0
         sv = 0.0
         cx, cy = cell_of(xi, yi, x0, y0, inv_cell, ncx, ncy)
-        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            j0, j1 = row_range(cell_start, cx, ry, ncx)
+        for ry in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+            j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
             for j in range(j0, j1):
                 dxx = xi - x[j]
                 dyy = yi - y[j]

@@ -9,6 +9,8 @@ Units: positions m, velocities m s-1, densities kg m-3, pressures Pa, masses kg 
 
 import math
 
+import numpy as np
+
 from ._numba import JIT, JIT_PARALLEL, njit, prange
 from .kernel import SUPPORT
 from .neighbours import cell_of, row_range
@@ -24,41 +26,42 @@ def continuity_ij(rho_i, vol_j, uij, vij, gx, gy):
 
 
 @njit(**JIT)
-def diffusion_ij(rho_i, rho_j, vol_j, rx, ry, r2, gx, gy, delta, h, c0):
+def diffusion_ij(rho_i, rho_j, vol_j, w_ij, delta, h, c0):
     """Term of eq. (5): 2 delta h c0 (rho_j - rho_i) (x_j - x_i).nabla_i W_ij / |x_ij|^2 * m_j/rho_j.
 
-    ``delta`` is dimensionless (Molteni & Colagrossi 2009); the paper's dimensional delta [m2]
-    is delta * m_j/rho_j. Units kg m-3 s-1.
+    For the Gaussian of eq. (1), (x_j - x_i).nabla_i W_ij / |x_ij|^2 = 2 W_ij / h^2 exactly, so the
+    term needs no division. ``delta`` is dimensionless (Molteni & Colagrossi 2009); the paper's
+    dimensional delta [m2] is delta * m_j/rho_j. Units kg m-3 s-1.
     """
-    return 2.0 * delta * h * c0 * (rho_j - rho_i) * (-(rx * gx + ry * gy)) / r2 * vol_j
+    return 4.0 * delta * c0 / h * (rho_j - rho_i) * w_ij * vol_j
 
 
 @njit(**JIT)
-def artificial_viscosity_ij(uij, vij, rx, ry, r2, rho_i, rho_j, c0, h, alpha, beta):
+def artificial_viscosity_ij(mu_ij, inv_rho_i, inv_rho_j, c0, alpha, beta):
     """Monaghan artificial viscosity Pi_ij [m5 kg-1 s-2] (Monaghan & Gingold 1983), used in eq. (3).
 
-    Pi = (-alpha c0 mu + beta mu^2) / rho_ij for approaching pairs (v_ij . x_ij < 0), else 0,
-    with mu = h v_ij.x_ij / (r^2 + eta^2) and rho_ij the pair mean. The pair-mean sound speed
-    is taken as c0 (weakly compressible: |rho/rho0 - 1| ~ 1 % changes c by ~ 3 %).
+    Pi = (-alpha c0 mu + beta mu^2) / rho_ij with mu = min(h v_ij.x_ij / (r^2 + eta^2), 0), so
+    Pi = 0 for receding pairs (branch-free). The pair density enters as the mean of 1/rho
+    (= 1/rho_ij to second order in the ~1 % density variation, and no division per pair); the
+    pair-mean sound speed is c0 (|rho/rho0 - 1| ~ 1 % changes c by ~ 3 %).
     """
-    vr = uij * rx + vij * ry
-    if vr >= 0.0:
-        return 0.0
-    mu = h * vr / (r2 + ETA2_FACTOR * h * h)
-    return (-alpha * c0 * mu + beta * mu * mu) / (0.5 * (rho_i + rho_j))
+    return (-alpha * c0 * mu_ij + beta * mu_ij * mu_ij) * 0.5 * (inv_rho_i + inv_rho_j)
 
 
 @njit(**JIT)
-def momentum_ij(m_j, p_i, rho_i, p_j, rho_j, pi_ij, gx, gy):
-    """Term of eq. (3): -m_j (p_j/rho_j^2 + p_i/rho_i^2 + Pi_ij) nabla_i W_ij  [m s-2]."""
-    f = -m_j * (p_j / (rho_j * rho_j) + p_i / (rho_i * rho_i) + pi_ij)
+def momentum_ij(m_j, prho2_i, prho2_j, pi_ij, gx, gy):
+    """Term of eq. (3): -m_j (p_j/rho_j^2 + p_i/rho_i^2 + Pi_ij) nabla_i W_ij  [m s-2].
+
+    prho2 = p / rho^2 [m5 kg-1 s-2] is precomputed per particle.
+    """
+    f = -m_j * (prho2_j + prho2_i + pi_ij)
     return f * gx, f * gy
 
 
 @njit(**JIT_PARALLEL)
 def fluid_rates(x, y, u, v, rho, p, cell_start,
                 xw, yw, uw, vw, rhow, pw, cell_start_w,
-                x0, y0, inv_cell, ncx, ncy,
+                x0, y0, inv_cell, ncx, ncy, reach,
                 m, vol_w, h, c0, alpha, beta, delta, g,
                 acc_x, acc_y, drho, visc_rate):
     """Fill the rates of every fluid particle i (eqs. 2, 3, 5) from fluid and wall neighbours.
@@ -72,66 +75,79 @@ def fluid_rates(x, y, u, v, rho, p, cell_start,
     inv_h2 = 1.0 / (h * h)
     wnorm = 1.0 / (math.pi * h * h)
     eta2 = ETA2_FACTOR * h * h
-    for i in prange(x.shape[0]):
+    n = x.shape[0]
+    nw = xw.shape[0]
+    vol = np.empty(n)
+    inv_rho = np.empty(n)
+    prho2 = np.empty(n)
+    inv_rhow = np.empty(nw)
+    prho2w = np.empty(nw)
+    for i in prange(n):
+        inv_rho[i] = 1.0 / rho[i]
+        vol[i] = m[i] * inv_rho[i]
+        prho2[i] = p[i] * inv_rho[i] * inv_rho[i]
+    for i in prange(nw):
+        inv_rhow[i] = 1.0 / rhow[i]
+        prho2w[i] = pw[i] * inv_rhow[i] * inv_rhow[i]
+    for i in prange(n):
         xi = x[i]
         yi = y[i]
         ui = u[i]
         vi = v[i]
         rhoi = rho[i]
-        pi_ = p[i]
+        inv_rhoi = inv_rho[i]
+        pri = prho2[i]
         ax = 0.0
         ay = 0.0
         dr = 0.0
         vmax = 0.0
         cx, cy = cell_of(xi, yi, x0, y0, inv_cell, ncx, ncy)
-        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            j0, j1 = row_range(cell_start, cx, ry, ncx)
+        for ry in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+            j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
             for j in range(j0, j1):
                 rx = xi - x[j]
                 ryy = yi - y[j]
                 r2 = rx * rx + ryy * ryy
-                if r2 >= supp2 or r2 == 0.0:
+                if r2 >= supp2:  # the self pair (r = 0) adds exactly zero to every term
                     continue
-                fac = -2.0 * inv_h2 * wnorm * math.exp(-r2 * inv_h2)
+                w = wnorm * math.exp(-r2 * inv_h2)
+                fac = -2.0 * inv_h2 * w
                 gx = fac * rx
                 gy = fac * ryy
                 rhoj = rho[j]
-                mj = m[j]
-                volj = mj / rhoj
+                volj = vol[j]
                 uij = ui - u[j]
                 vij = vi - v[j]
                 dr += continuity_ij(rhoi, volj, uij, vij, gx, gy)
-                dr += diffusion_ij(rhoi, rhoj, volj, rx, ryy, r2, gx, gy, delta, h, c0)
-                pij = artificial_viscosity_ij(uij, vij, rx, ryy, r2, rhoi, rhoj, c0, h, alpha, beta)
-                fx, fy = momentum_ij(mj, pi_, rhoi, p[j], rhoj, pij, gx, gy)
+                dr += diffusion_ij(rhoi, rhoj, volj, w, delta, h, c0)
+                mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
+                vmax = max(vmax, abs(mu))
+                pij = artificial_viscosity_ij(min(mu, 0.0), inv_rhoi, inv_rho[j], c0, alpha, beta)
+                fx, fy = momentum_ij(m[j], pri, prho2[j], pij, gx, gy)
                 ax += fx
                 ay += fy
-                mu = abs(h * (uij * rx + vij * ryy) / (r2 + eta2))
-                if mu > vmax:
-                    vmax = mu
-            j0, j1 = row_range(cell_start_w, cx, ry, ncx)
+            j0, j1 = row_range(cell_start_w, cx, ry, ncx, reach)
             for j in range(j0, j1):
                 rx = xi - xw[j]
                 ryy = yi - yw[j]
                 r2 = rx * rx + ryy * ryy
-                if r2 >= supp2 or r2 == 0.0:
+                if r2 >= supp2:  # the self pair (r = 0) adds exactly zero to every term
                     continue
-                fac = -2.0 * inv_h2 * wnorm * math.exp(-r2 * inv_h2)
+                w = wnorm * math.exp(-r2 * inv_h2)
+                fac = -2.0 * inv_h2 * w
                 gx = fac * rx
                 gy = fac * ryy
                 rhoj = rhow[j]
-                volj = vol_w
-                dr += continuity_ij(rhoi, volj, ui, vi, gx, gy)  # the wall is at rest
+                dr += continuity_ij(rhoi, vol_w, ui, vi, gx, gy)  # the wall is at rest
+                dr += diffusion_ij(rhoi, rhoj, vol_w, w, delta, h, c0)
                 uij = ui - uw[j]
                 vij = vi - vw[j]
-                dr += diffusion_ij(rhoi, rhoj, volj, rx, ryy, r2, gx, gy, delta, h, c0)
-                pij = artificial_viscosity_ij(uij, vij, rx, ryy, r2, rhoi, rhoj, c0, h, alpha, beta)
-                fx, fy = momentum_ij(rhoj * vol_w, pi_, rhoi, pw[j], rhoj, pij, gx, gy)
+                mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
+                vmax = max(vmax, abs(mu))
+                pij = artificial_viscosity_ij(min(mu, 0.0), inv_rhoi, inv_rhow[j], c0, alpha, beta)
+                fx, fy = momentum_ij(rhoj * vol_w, pri, prho2w[j], pij, gx, gy)
                 ax += fx
                 ay += fy
-                mu = abs(h * (uij * rx + vij * ryy) / (r2 + eta2))
-                if mu > vmax:
-                    vmax = mu
         acc_x[i] = ax
         acc_y[i] = ay - g
         drho[i] = dr

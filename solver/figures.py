@@ -234,6 +234,9 @@ def pressure_maps(runs: Sequence[xr.Dataset | str | Path], path, *, labels: Sequ
                        vmax=top, interpolation="nearest",
                        extent=(grid[0], grid[-1], Yw[0] - dy / 2, Yw[-1] + dy / 2))
         ax.set_ylim(0, min(ymax * 1.05, Yw[-1] + dy / 2))
+        wet_T = np.flatnonzero(np.isfinite(img).any(axis=0))
+        if wet_T.size:  # start shortly before the first valid reading (the surge impact)
+            ax.set_xlim(max(grid[0], grid[wet_T[0]] - 0.3), grid[-1])
         ax.set_title(labels[k] if labels else f"run {k + 1}", fontsize=9)
         ax.set_xlabel(r"$T$")
         ax.set_ylabel(r"$Y = y/H$")

@@ -54,7 +54,7 @@ def time_step(acc_x, acc_y, visc_rate, h, c0, cfl):
 
 @njit(**JIT_PARALLEL)
 def shepard_density(x, y, rho, cell_start, xw, yw, rhow, cell_start_w,
-                    x0, y0, inv_cell, ncx, ncy, m, vol_w, h, rho_out):
+                    x0, y0, inv_cell, ncx, ncy, reach, m, vol_w, h, rho_out):
     """Density re-initialisation, eq. (6): rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij [kg m-3].
 
     The sums run over fluid (masses m[j]) and wall neighbours (mass rhow[j] vol_w, volume vol_w),
@@ -68,8 +68,8 @@ def shepard_density(x, y, rho, cell_start, xw, yw, rhow, cell_start_w,
         num = 0.0
         den = 0.0
         cx, cy = cell_of(xi, yi, x0, y0, inv_cell, ncx, ncy)
-        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            j0, j1 = row_range(cell_start, cx, ry, ncx)
+        for ry in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+            j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
             for j in range(j0, j1):
                 rx = xi - x[j]
                 ryy = yi - y[j]
@@ -78,7 +78,7 @@ def shepard_density(x, y, rho, cell_start, xw, yw, rhow, cell_start_w,
                     w = math.exp(-r2 * inv_h2)
                     num += m[j] * w
                     den += m[j] / rho[j] * w
-            j0, j1 = row_range(cell_start_w, cx, ry, ncx)
+            j0, j1 = row_range(cell_start_w, cx, ry, ncx, reach)
             for j in range(j0, j1):
                 rx = xi - xw[j]
                 ryy = yi - yw[j]

@@ -1,8 +1,9 @@
-"""O(N) neighbour search: a cell-linked list over a uniform grid of cells of size >= 3h.
+"""O(N) neighbour search: a cell-linked list over a uniform grid of cells of size support/reach.
 
 Particles are kept sorted by cell index c = cy * ncx + cx (a counting sort, rebuilt every
-step as particles move), so the three cells (cx-1 .. cx+1) of one grid row are one
-contiguous index range: a particle's neighbours are in three ranges per particle set.
+step as particles move), so the 2 reach + 1 cells (cx-reach .. cx+reach) of one grid row are
+one contiguous index range: a particle's candidates are 2 reach + 1 ranges per particle set.
+reach = 1 (cells of 3 h) measured faster than reach = 2 (fewer ranges outweigh 30 % more candidates).
 """
 
 import numpy as np
@@ -55,15 +56,15 @@ def sort_by_cell(x, y, x0, y0, inv_cell, ncx, ncy, order, cell_start):
 
 
 @njit(**JIT)
-def row_range(cell_start, cx, ry, ncx):
-    """Index range [j0, j1) of the sorted points in cells (cx-1 .. cx+1, ry)."""
-    lo = cx - 1 if cx > 0 else 0
-    hi = cx + 1 if cx + 1 < ncx else ncx - 1
+def row_range(cell_start, cx, ry, ncx, reach):
+    """Index range [j0, j1) of the sorted points in cells (cx-reach .. cx+reach, ry)."""
+    lo = cx - reach if cx > reach else 0
+    hi = cx + reach if cx + reach < ncx else ncx - 1
     return cell_start[ry * ncx + lo], cell_start[ry * ncx + hi + 1]
 
 
 @njit(**JIT)
-def pairs_within(x, y, cell_start, x0, y0, inv_cell, ncx, ncy, radius):
+def pairs_within(x, y, cell_start, x0, y0, inv_cell, ncx, ncy, reach, radius):
     """All pairs (i, j), i != j, with |x_i - x_j| < radius of points sorted by cell.
 
     Returns an (npairs, 2) int64 array. For tests and diagnostics: the kernels use the
@@ -73,8 +74,8 @@ def pairs_within(x, y, cell_start, x0, y0, inv_cell, ncx, ncy, radius):
     out = []
     for i in range(x.shape[0]):
         cx, cy = cell_of(x[i], y[i], x0, y0, inv_cell, ncx, ncy)
-        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            j0, j1 = row_range(cell_start, cx, ry, ncx)
+        for ry in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+            j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
             for j in range(j0, j1):
                 if j != i:
                     dx = x[i] - x[j]
@@ -89,9 +90,11 @@ def pairs_within(x, y, cell_start, x0, y0, inv_cell, ncx, ncy, radius):
 
 
 class Grid:
-    """Uniform cell grid covering a box; cell size >= the kernel support."""
+    """Uniform cell grid covering a box, for neighbours within ``radius`` (cells of radius/reach)."""
 
-    def __init__(self, xmin, ymin, xmax, ymax, cell):
+    def __init__(self, xmin, ymin, xmax, ymax, radius, reach=1):
+        cell = radius / reach
+        self.reach = int(reach)
         self.ncx = max(int(np.ceil((xmax - xmin) / cell)), 1)
         self.ncy = max(int(np.ceil((ymax - ymin) / cell)), 1)
         self.x0, self.y0 = float(xmin), float(ymin)
@@ -101,12 +104,12 @@ class Grid:
 
     @property
     def args(self):
-        """(x0, y0, inv_cell, ncx, ncy) as passed to the kernels."""
-        return self.x0, self.y0, self.inv_cell, self.ncx, self.ncy
+        """(x0, y0, inv_cell, ncx, ncy, reach) as passed to the kernels."""
+        return self.x0, self.y0, self.inv_cell, self.ncx, self.ncy, self.reach
 
     def sort(self, x, y):
         """(order, cell_start, n_outside) for points x, y."""
         order = np.empty(x.shape[0], dtype=np.int64)
         cell_start = np.zeros(self.ncx * self.ncy + 1, dtype=np.int64)
-        outside = sort_by_cell(x, y, *self.args, order, cell_start)
+        outside = sort_by_cell(x, y, *self.args[:5], order, cell_start)
         return order, cell_start, outside

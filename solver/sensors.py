@@ -19,7 +19,7 @@ from .neighbours import cell_of, row_range
 
 
 @njit(**JIT_PARALLEL)
-def sensor_readings(xs, ys, x, y, p, cell_start, x0, y0, inv_cell, ncx, ncy, h, p_out, n_out):
+def sensor_readings(xs, ys, x, y, p, cell_start, x0, y0, inv_cell, ncx, ncy, reach, h, p_out, n_out):
     """Fill p_out[s] [Pa] by eq. (7) (NaN if no fluid particle) and n_out[s] (fluid particles in support)."""
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)
@@ -29,8 +29,8 @@ def sensor_readings(xs, ys, x, y, p, cell_start, x0, y0, inv_cell, ncx, ncy, h, 
         cnt = 0
         cx, cy = cell_of(xs[s], ys[s], x0, y0, inv_cell, ncx, ncy)
         if cx >= 0:
-            for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                j0, j1 = row_range(cell_start, cx, ry, ncx)
+            for ry in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+                j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
                 for j in range(j0, j1):
                     dxx = xs[s] - x[j]
                     dyy = ys[s] - y[j]

@@ -125,7 +125,7 @@ def sweepable(p) -> bool:
 
 
 #: Defaults of the required sweep lists (the default study, config/config.yaml).
-SWEEP_DEFAULTS = {"dx": [0.012, 0.0085, 0.006], "wall_distance": [0.6, 0.8, 1.01, 1.3, 1.6],
+SWEEP_DEFAULTS = {"dx": [0.012, 0.0085], "wall_distance": [0.6, 0.8, 1.01, 1.3, 1.6],
                   "tau": [0.001, 0.002, 0.004]}
 
 
@@ -240,9 +240,12 @@ def config_schema(parameters: Mapping | None = None) -> dict:
             "t_end_rule": {**t_end_rule, "default": {}},
             "metrics": {**metrics, "default": {}},
             "figures": {**figures, "default": {}},
-            "numba_cache_dir": {"type": "string", "minLength": 1, "default": ".numba_cache", "unit": "-",
-                                "description": "NUMBA_CACHE_DIR of the simulations (relative to the "
-                                               "working directory); compiled once by the warmup rule"},
+            "numba_cache_dir": {"type": ["string", "null"], "minLength": 1, "default": None, "unit": "-",
+                                "description": "NUMBA_CACHE_DIR of the warmup and simulation jobs "
+                                               "(relative to the working directory); null: the "
+                                               "environment's NUMBA_CACHE_DIR if set, else the "
+                                               "project-local .numba_cache; compiled once by the "
+                                               "warmup rule"},
         },
     }
 
@@ -299,7 +302,8 @@ def check_config(config: Mapping, schema: dict) -> dict:
 
     Raises :class:`StudyConfigError` with a one-line message naming the key for: unknown
     keys (with a "did you mean"), wrong types (and the YAML pitfall ``1e-3`` read as a
-    string), values out of range, empty lists, a key both in ``case`` and ``sweep``.
+    string), values out of range, empty lists. (A key both in ``case`` and ``sweep`` is
+    allowed: the swept values override the base case.)
     """
     import jsonschema
 
@@ -310,12 +314,7 @@ def check_config(config: Mapping, schema: dict) -> dict:
                                                                          list(map(str, e.absolute_path))))
     if errors:
         raise StudyConfigError(_message(errors[0], schema))
-    cfg = fill_defaults(dict(config), schema)
-    both = sorted(set(cfg.get("case") or {}) & set(cfg["sweep"]))
-    if both:
-        raise StudyConfigError(f"config key '{both[0]}' is given both in case and in sweep: "
-                               f"keep it in one place (sweep.{both[0]} overrides the base case)")
-    return cfg
+    return fill_defaults(dict(config), schema)
 
 
 def _message(err, schema) -> str:
@@ -461,6 +460,11 @@ class Study:
 
     def nested_case(self, rid: str) -> dict:
         return nested_case(self.runs[rid])
+
+    @property
+    def numba_cache_dir(self) -> str:
+        """config numba_cache_dir, else $NUMBA_CACHE_DIR, else '.numba_cache'."""
+        return self.config.get("numba_cache_dir") or os.environ.get("NUMBA_CACHE_DIR") or ".numba_cache"
 
     def max_t_end(self) -> float:
         return max(float(c.get("t_end", 8.0)) for c in self.runs.values())
@@ -881,28 +885,12 @@ COORD_ATTRS = {
 }
 
 
-def read_benchmark(path) -> dict[str, float]:
-    """The Snakemake benchmark TSV of a job: {'s': seconds, 'max_rss': MB, ...} (first row)."""
-    lines = [ln for ln in Path(path).read_text().splitlines() if ln.strip()]
-    if len(lines) < 2:
-        return {}
-    head, row = lines[0].split("\t"), lines[1].split("\t")
-    out = {}
-    for k, v in zip(head, row):
-        try:
-            out[k] = float(v)
-        except ValueError:
-            pass
-    return out
-
-
-def aggregate(metrics: Sequence[xr.Dataset], run_dims: Sequence[str],
-              benchmarks: Mapping[tuple, Mapping[str, float]] | None = None) -> xr.Dataset:
+def aggregate(metrics: Sequence[xr.Dataset], run_dims: Sequence[str]) -> xr.Dataset:
     """Combine per-(run, tau) metric datasets into the study dataset.
 
     Dims: ``run_dims`` (dx, wall_distance, other swept case keys) + ``tau`` + ``sensor`` + ``T``
-    (the union of the runs' grids; NaN past a run's end). Per-run quantities (:data:`RUN_ATTRS`,
-    benchmark) have no tau dim. Global attributes common to all inputs are kept
+    (the union of the runs' grids; NaN past a run's end). Per-run quantities (:data:`RUN_ATTRS`)
+    have no tau dim. Global attributes common to all inputs are kept
     (``combine_attrs="drop_conflicts"``).
     """
     if not metrics:
@@ -949,16 +937,6 @@ def aggregate(metrics: Sequence[xr.Dataset], run_dims: Sequence[str],
             src_dims = [d for d in vd if d in ("sensor", "T")]
             arr[tuple(key)] = src.transpose(*src_dims).values if src_dims else float(src)
     out = xr.Dataset({k: (vd, arr, attrs) for k, (vd, arr, attrs) in arrays.items()}, coords=coords)
-    if benchmarks:
-        for field_, (units, long_name) in {"s": ("s", "wall-clock time of the simulate job (Snakemake "
-                                                      "benchmark)"),
-                                           "max_rss": ("MB", "peak memory (RSS) of the simulate job")}.items():
-            arr = np.full([len(values[d]) for d in run_dims], np.nan)
-            for key, bench in benchmarks.items():
-                if field_ in bench:
-                    arr[tuple(int(np.searchsorted(values[d], float(v))) for d, v in zip(run_dims, key))] = \
-                        bench[field_]
-            out[f"benchmark_{field_}"] = (list(run_dims), arr, {"units": units, "long_name": long_name})
     # global attributes: those equal in all inputs (drop_conflicts)
     attrs = dict(metrics[0].attrs)
     for m in metrics[1:]:

@@ -22,7 +22,7 @@ def tait(rho, rho0, c0, gamma):
 
 
 def rates(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, vol_w, h, c0, alpha, beta, delta, g):
-    """Eqs. (2), (3), (5) with Monaghan's Pi (mean sound speed c0), all pairs, fluid i."""
+    """Eqs. (2), (3), (5) with Monaghan's Pi (sound speed c0, pair density as mean of 1/rho), all pairs."""
     n = x.size
     X = np.concatenate([x, xw]); Yy = np.concatenate([y, yw])
     U = np.concatenate([u, uw]); V = np.concatenate([v, vw])
@@ -43,7 +43,7 @@ def rates(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, vol_w, h, c0, alpha, 
                         / r2[sel] * vol[sel])
         vr = uij * rx[sel] + vij * ry[sel]
         mu = h * vr / (r2[sel] + 0.01 * h * h)
-        pi = np.where(vr < 0, (-alpha * c0 * mu + beta * mu**2) / (0.5 * (rho[i] + R[sel])), 0.0)
+        pi = np.where(vr < 0, (-alpha * c0 * mu + beta * mu**2) * 0.5 * (1 / rho[i] + 1 / R[sel]), 0.0)
         f = -M[sel] * (Pp[sel] / R[sel] ** 2 + p[i] / rho[i] ** 2 + pi)
         ax[i] += np.sum(f * gx); ay[i] += np.sum(f * gy)
     return ax, ay, dr

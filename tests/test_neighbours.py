@@ -35,7 +35,8 @@ def test_sort_is_a_stable_permutation_and_reports_outside_points():
     order, cs, outside = grid.sort(x, y)
     assert outside == 0
     assert sorted(order) == list(range(300))
-    cells = np.floor(y[order] / 0.1).astype(int) * grid.ncx + np.floor(x[order] / 0.1).astype(int)
+    cells = (np.floor(y[order] * grid.inv_cell).astype(int) * grid.ncx
+             + np.floor(x[order] * grid.inv_cell).astype(int))
     assert np.all(np.diff(cells) >= 0)
     assert cs[-1] == 300
     x[7] = 1.5
