@@ -48,6 +48,10 @@ class Progress:
         self.n = n_particles
         self.interval = interval
         self.stream = stream if stream is not None else sys.stderr
+        self.start()
+
+    def start(self):
+        """Reset the clock (call when the timed loop begins)."""
         self.t0 = time.perf_counter()
         self.last = self.t0
 
@@ -159,6 +163,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     dts = []
     vmax2 = 0.0
     wall0 = time.perf_counter()
+    if report is not None:
+        report.start()
     while True:
         order, cs, outside = grid.sort(x, y)
         if outside:
