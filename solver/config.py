@@ -44,7 +44,8 @@ class Geometry:
     wall_distance: float = _p(1.01, "m", "horizontal distance from the column's downstream face to the "
                               "downstream wall (tank length = column_length + wall_distance)",
                               minimum=0.0, maximum=50.0)
-    tank_height: float = _p(0.8, "m", "height of the tank walls (open top); must exceed column_height",
+    tank_height: float = _p(1.5, "m", "height of the tank walls (open top; a particle that flies over a "
+                            "wall stops the run); must exceed column_height",
                             exclusive_minimum=0.0, maximum=20.0)
     dx: float = _p(0.003, "m", "initial particle spacing (fluid lattice and wall layers)",
                    exclusive_minimum=0.0, maximum=1.0)

@@ -17,6 +17,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullLocator
 
 from .study import common_grid, grid_convergence, on_grid
 
@@ -149,6 +150,8 @@ def tau_sensitivity(study: xr.Dataset, path, *, dpi: int = 120, **_) -> Path:
             ax.plot(taus, da.sel(sel).transpose("tau").values, marker=MARKERS[k % len(MARKERS)], ms=4,
                     label=label)
         ax.set_xscale("log")
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.set_xticks(taus, [f"{t:g}" for t in taus])
         ax.set_xlabel(r"$\tau$ [ms]")
         ax.set_title(title)
         ax.grid(alpha=0.3, which="both")
@@ -183,7 +186,8 @@ def dx_convergence(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) ->
                 else:
                     text += ": p n/a" + (" (oscillatory)" if r["oscillatory"] == 1 else "")
             ax.plot(dx * 1e3, y, marker=MARKERS[k % len(MARKERS)], color=f"C{k}", ms=4, label=text)
-        ax.set_xlim(left=0)
+        if len(dx) >= 3:
+            ax.set_xlim(left=0)
         ax.set_xlabel("dx [mm]")
         ax.set_title(title)
         ax.grid(alpha=0.3)

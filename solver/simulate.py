@@ -168,8 +168,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     while True:
         order, cs, outside = grid.sort(x, y)
         if outside:
-            raise SimulationError(f"{outside} fluid particle(s) left the tank (or became NaN) at "
-                                  f"T = {t / tscale:.4f}")
+            raise SimulationError(_escape_message(x, y, grid, parts, case, t / tscale))
         x, y, u, v, rho, ids, m = x[order], y[order], u[order], v[order], rho[order], ids[order], m[order]
         u_old, v_old, rho_old = u_old[order], v_old[order], rho_old[order]
         eos.pressure_field(rho, rho0, c0, gam, p)
@@ -207,6 +206,25 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
                  mach_max=math.sqrt(vmax2) / c0, n_fluid=n, n_boundary=nw,
                  particle_steps_per_s=step * (n + nw) / wall_time if wall_time > 0 else 0.0)
     return _dataset(case, parts, series, stats, y_pt, nmax_pt, y_arr, nmax_arr)
+
+
+def _escape_message(x, y, grid, parts, case, T):
+    """Where particles left the neighbour grid (through a wall, over a wall top, or NaN)."""
+    bad = ~((x >= grid.x0) & (x < grid.xmax) & (y >= grid.y0) & (y < grid.ymax))
+    k = np.flatnonzero(bad)
+    xb, yb = x[k[0]], y[k[0]]
+    if not (np.isfinite(xb) and np.isfinite(yb)):
+        where = "became NaN"
+    elif yb < grid.y0:
+        where = f"went through the bed (x = {xb:.4f} m, y = {yb:.4f} m)"
+    elif yb >= grid.ymax:
+        where = f"flew above y = {grid.ymax:.3f} m"
+    elif yb > case.geometry.tank_height:
+        where = (f"flew over a wall top (x = {xb:.4f} m, y = {yb:.4f} m; raise geometry.tank_height = "
+                 f"{case.geometry.tank_height:g} m)")
+    else:
+        where = f"went through a side wall (x = {xb:.4f} m, y = {yb:.4f} m)"
+    return f"{k.size} fluid particle(s) left the tank at T = {T:.4f}: the first {where}"
 
 
 def _var(dims, data, units, long_name, **extra):

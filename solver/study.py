@@ -458,6 +458,18 @@ class Study:
     def runs_in_group(self, group: str) -> list[str]:
         return [r for r in self.runs if self.group_of(r) == group]
 
+    def group_runs(self, file_name: str) -> list[str]:
+        """Runs of the pressure-map figure ``pressure_maps/<file_name>.png`` (one per distance)."""
+        return self.runs_in_group(group_from_file_name(self, file_name))
+
+    def group_labels(self, file_name: str) -> list[str]:
+        return [f"L = {self.run_values[r]['wall_distance']:g} m" for r in self.group_runs(file_name)]
+
+    def group_title(self, file_name: str) -> str:
+        """'dx~0.012_alpha~0.02' -> 'dx = 0.012, alpha = 0.02'."""
+        group = group_from_file_name(self, file_name)
+        return ", ".join(part.replace("~", " = ") for part in group.split("/"))
+
     def nested_case(self, rid: str) -> dict:
         return nested_case(self.runs[rid])
 
@@ -702,9 +714,16 @@ def _select_tau(ds: xr.Dataset, tau: float | None) -> tuple[xr.Dataset, float]:
 
 
 def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str, Any] | None = None,
-                impact_sensor: str = "P1", impact_threshold: float = 0.1, first_peak_drop: float = 0.1,
-                first_peak_min_fraction: float = 0.2, dT: float = 0.005) -> xr.Dataset:
+                raw: xr.Dataset | None = None, impact_sensor: str = "P1", impact_threshold: float = 0.1,
+                first_peak_drop: float = 0.1, first_peak_min_fraction: float = 0.2,
+                dT: float = 0.005) -> xr.Dataset:
     """Metrics of one filtered run at one tau (contracts.md "Filtered file").
+
+    The impact time T_impact is the first *valid raw* reading of ``impact_sensor`` above
+    ``impact_threshold``, taken from ``raw`` (the run file, or any dataset with its ``P`` and
+    ``T``), so it does not depend on tau (the filter spreads a reading up to 3 tau back in
+    time). Without ``raw`` the filtered P is used. The first force peak is searched from
+    T_impact on; all peaks are those of the filtered signals.
 
     Returns a Dataset with scalar coordinates ``coords`` (the swept values) and ``tau``, and
     variables Phi_max, T_Phi_max, Phi_first_peak, T_first_peak, T_impact, P_max(sensor),
@@ -721,7 +740,15 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
     Pv = np.asarray(P.values, dtype=float)
 
     nan = float("nan")
-    i_imp = impact_index(Pv[sensors.index(impact_sensor)], impact_threshold)
+    if raw is not None:
+        T_raw = np.asarray(raw["T"].values, dtype=float)
+        P_raw = np.asarray(raw["P"].sel(sensor=impact_sensor).values, dtype=float)
+        j = impact_index(P_raw, impact_threshold)
+        i_imp = None if j is None else min(int(np.searchsorted(T, T_raw[j] - 1e-12)), T.size - 1)
+        T_imp = nan if j is None else float(T_raw[j])
+    else:
+        i_imp = impact_index(Pv[sensors.index(impact_sensor)], impact_threshold)
+        T_imp = nan if i_imp is None else float(T[i_imp])
     i_max = _nan_argmax(phi)
     i_first = first_peak_index(phi, i_imp, first_peak_drop, first_peak_min_fraction) \
         if i_imp is not None else None
@@ -758,8 +785,8 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
     scalar("T_Phi_max", at(T, i_max), "1", "time T of Phi_max")
     scalar("Phi_first_peak", at(phi, i_first), "1", "first peak of the filtered force Phi after impact")
     scalar("T_first_peak", at(T, i_first), "1", "time T of Phi_first_peak")
-    scalar("T_impact", at(T, i_imp), "1", f"time T of the first valid {impact_sensor} reading above "
-           f"P = {impact_threshold:g} (surge impact)")
+    scalar("T_impact", T_imp, "1", f"time T of the first valid {'raw' if raw is not None else 'filtered'} "
+           f"{impact_sensor} reading above P = {impact_threshold:g} (surge impact)")
     out["P_max"] = xr.DataArray(p_max, dims="sensor", attrs={
         "units": "1", "long_name": "largest filtered sensor pressure P = p/(rho0 g H)"})
     out["T_P_max"] = xr.DataArray(t_p_max, dims="sensor", attrs={"units": "1",
@@ -978,6 +1005,7 @@ def write_dataset(ds: xr.Dataset, path) -> Path:
     return _write(ds, path)
 
 
-def open_dataset(path) -> xr.Dataset:
+def open_dataset(path, variables: Sequence[str] | None = None) -> xr.Dataset:
+    """Open a netCDF file into memory (only ``variables`` and the coordinates, if given)."""
     with xr.open_dataset(path, engine=ENGINE) as ds:
-        return ds.load()
+        return (ds[list(variables)] if variables is not None else ds).load()

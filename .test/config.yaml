@@ -1,0 +1,13 @@
+# Tiny end-to-end study (tests/test_workflow.py, marked `workflow`): ~30 s on 2 cores.
+# dx = 0.03 m is the coarsest the solver allows (10 particles across H = 0.3 m).
+case:
+  t_end: 3.5              # T at L = 1.01 m; the surge hits the wall at T ~ 2.4
+  snapshot_T: [2.5]
+
+sweep:
+  dx: [0.03, 0.025]
+  wall_distance: [0.8, 1.01]
+  tau: [0.002, 0.004]
+
+figures:
+  dpi: 60

@@ -1,0 +1,42 @@
+# dambreak-sph parameter study: simulate -> filter (per tau) -> metrics -> study.nc -> figures.
+#
+#   snakemake --cores 2                            # default study (config/config.yaml)
+#   snakemake --cores 2 --configfile config/paper.yaml
+#   snakemake --report results/report.html         # offline HTML report with the figures
+#
+# Config keys, the t_end rule and the rerun rule: config/README.md.
+from pathlib import Path
+
+from snakemake.utils import min_version, validate
+
+min_version("8.0")
+
+from solver import study as S  # the installed package: pure config/metrics functions
+
+
+configfile: "config/config.yaml"
+
+
+SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
+# clear one-line errors naming the key (also "1e-3" read as a string), defaults filled in
+config.update(S.check_config(config, S.load_schema(SCHEMA)))
+validate(config, str(SCHEMA), set_default=False)
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/warmup.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/filter.smk"
+include: "workflow/rules/metrics.smk"
+include: "workflow/rules/aggregate.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    input:
+        "results/study.nc",
+        FIGURES,
+    default_target: True

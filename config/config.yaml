@@ -1,0 +1,34 @@
+# dambreak-sph parameter study: the default (coarse) study, `snakemake --cores 2`.
+# Every key is described (type, range, unit, default) in workflow/schemas/config.schema.yaml;
+# see config/README.md. Floats in exponent form need a decimal point: 1.0e-3, not 1e-3.
+
+# Base case: any solver case key by its leaf name (`python -m solver config` lists them).
+# Keys not given take the solver defaults (Lobovsky et al. 2014 tank, H = 0.3 m).
+case: {}
+
+# Cartesian product: one simulation per (dx, wall_distance[, other case keys]),
+# one filtering per (simulation, tau).
+sweep:
+  dx: [0.012, 0.0085]                        # m   (>= 10 particles across H = 0.3 m: dx <= 0.03)
+  wall_distance: [0.6, 0.8, 1.01, 1.3, 1.6]  # m   from the column to the downstream wall
+  tau: [0.001, 0.002, 0.004]                 # s   filter period of eq. (8)
+
+# t_end(L) = case.t_end + (L - reference_distance)/H / front_speed   (non-dimensional T)
+t_end_rule:
+  enabled: true
+  reference_distance: 1.01   # m
+  front_speed: 1.4142        # 1, u/sqrt(gH)
+
+metrics:
+  impact_sensor: P1
+  impact_threshold: 0.1          # 1, P = p/(rho0 g H)
+  first_peak_drop: 0.1           # 1
+  first_peak_min_fraction: 0.2   # 1
+  dT: 0.005                      # 1, common T grid of Phi(T), P(T) in study.nc
+
+figures:
+  tau: null                # s, null: median of sweep.tau
+  dpi: 120
+  pressure_map_vmax: null  # 1, null: largest value shown
+
+numba_cache_dir: null   # null: $NUMBA_CACHE_DIR if set, else .numba_cache

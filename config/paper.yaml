@@ -1,0 +1,18 @@
+# The paper's resolution (dx = 3 mm, 20 000 fluid particles) over 9 wall distances, with two
+# coarser resolutions for the grid-convergence figure (observed order, GCI).
+# A cluster-size study: `snakemake --profile profiles/slurm --configfile config/paper.yaml`
+# (or --cores N on a workstation; see config/README.md for timings).
+case: {}
+
+sweep:
+  dx: [0.006, 0.0042, 0.003]                                      # m
+  wall_distance: [0.4, 0.6, 0.8, 1.01, 1.2, 1.4, 1.6, 1.8, 2.0]   # m
+  tau: [0.001, 0.002, 0.004]                                      # s
+
+t_end_rule:
+  enabled: true
+  reference_distance: 1.01
+  front_speed: 1.4142
+
+figures:
+  tau: 0.002

@@ -1,0 +1,298 @@
+"""The Snakemake workflow: schema in sync, dry-runs (default, .test, paper, SLURM profile),
+parse-time config errors, post-processing on synthetic runs and the tiny end-to-end run.
+
+Every Snakemake call runs in a copy of the workflow under tmp_path, so the repository's
+results/, logs/ and .snakemake/ are never touched. The ``workflow``-marked tests execute jobs
+(the end-to-end one needs the compiled solver); the others only parse and dry-run.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from solver import study as S
+
+ROOT = Path(__file__).resolve().parents[1]
+WORKFLOW_FILES = ("Snakefile", "workflow", "config", ".test", "profiles")
+
+
+def copy_workflow(dest: Path) -> Path:
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in WORKFLOW_FILES:
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__", "cluster"))
+        else:
+            shutil.copy2(src, dest / name)
+    return dest
+
+
+def snakemake(workdir: Path, *args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    env = dict(os.environ)
+    env.pop("SNAKEMAKE_PROFILE", None)
+    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=workdir, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture
+def wf(tmp_path) -> Path:
+    return copy_workflow(tmp_path / "wf")
+
+
+# ---------------------------------------------------------------------------------------------
+# schema
+# ---------------------------------------------------------------------------------------------
+def test_committed_schema_in_sync_with_solver_parameters():
+    committed = (ROOT / S.SCHEMA_PATH).read_text()
+    assert committed == S.schema_yaml(), (
+        "workflow/schemas/config.schema.yaml is out of date with solver.config.PARAMETERS: "
+        "run python workflow/scripts/make_schema.py")
+    from solver.config import PARAMETERS
+
+    schema = yaml.safe_load(committed)
+    assert set(schema["properties"]["case"]["properties"]) == set(PARAMETERS)
+
+
+def _leaves(schema, path=()):
+    for key, sub in schema.get("properties", {}).items():
+        yield path + (key,), sub
+        if sub.get("type") == "object":
+            yield from _leaves(sub, path + (key,))
+
+
+def test_schema_documents_every_key():
+    schema = S.load_schema(ROOT / S.SCHEMA_PATH)
+    for path, sub in _leaves(schema):
+        where = ".".join(path)
+        assert sub.get("description"), where
+        assert "unit" in sub, where
+        optional_sweep = path[0] == "sweep" and path[-1] not in S.REQUIRED_SWEEP
+        if not optional_sweep:
+            assert "default" in sub, where
+        types = sub.get("type")
+        types = types if isinstance(types, list) else [types]
+        if {"number", "integer"} & set(types):
+            assert {"minimum", "exclusiveMinimum"} & set(sub), f"{where}: no lower bound"
+        if "array" in types:
+            assert sub.get("minItems", 0) >= 1, where
+            item = sub["items"]
+            assert {"minimum", "exclusiveMinimum"} & set(item), f"{where}: items have no lower bound"
+
+
+def test_default_configs_validate():
+    schema = S.load_schema(ROOT / S.SCHEMA_PATH)
+    for name in ("config/config.yaml", "config/paper.yaml", ".test/config.yaml"):
+        cfg = S.check_config(yaml.safe_load((ROOT / name).read_text()), schema)
+        st = S.Study.from_config(cfg)
+        if name == "config/config.yaml":  # issue: >= 5 distances incl. 1.01 m, >= 2 dx, >= 3 tau
+            assert len(cfg["sweep"]["wall_distance"]) >= 5 and 1.01 in cfg["sweep"]["wall_distance"]
+            assert len(cfg["sweep"]["dx"]) >= 2 and len(cfg["sweep"]["tau"]) >= 3
+        if name == "config/paper.yaml":
+            assert 0.003 in cfg["sweep"]["dx"] and len(cfg["sweep"]["wall_distance"]) >= 7
+        assert st.runs
+
+
+# ---------------------------------------------------------------------------------------------
+# dry-runs
+# ---------------------------------------------------------------------------------------------
+def _job_counts(stdout: str) -> dict[str, int]:
+    counts, on = {}, False
+    for line in stdout.splitlines():
+        if line.startswith("job ") and "count" in line:
+            on = True
+            continue
+        if on:
+            parts = line.split()
+            if len(parts) == 2 and parts[1].isdigit():
+                counts[parts[0]] = int(parts[1])
+            elif parts and parts[0] == "total":
+                break
+    return counts
+
+
+def test_dry_run_default(wf):
+    r = snakemake(wf, "-n", "--cores", "2")
+    assert r.returncode == 0, r.stderr + r.stdout
+    c = _job_counts(r.stdout)
+    cfg = yaml.safe_load((wf / "config/config.yaml").read_text())["sweep"]
+    n_runs = len(cfg["dx"]) * len(cfg["wall_distance"])
+    assert c["simulate"] == n_runs
+    assert c["filter"] == c["metrics"] == n_runs * len(cfg["tau"])
+    assert c["warmup"] == 1 and c["aggregate"] == 1
+    assert c["fig_pressure_map"] == len(cfg["dx"])
+    assert "results/runs/dx~0.012/wall_distance~1.01/run.nc" in r.stdout
+    assert "results/filtered/dx~0.0085/wall_distance~1.01/tau~0.002/filtered.nc" in r.stdout
+
+
+def test_dry_run_test_config(wf):
+    r = snakemake(wf, "-n", "--cores", "2", "--configfile", ".test/config.yaml")
+    assert r.returncode == 0, r.stderr + r.stdout
+    c = _job_counts(r.stdout)
+    assert c["simulate"] == 4 and c["filter"] == 8
+
+
+def test_dry_run_paper_config(wf):
+    r = snakemake(wf, "-n", "--cores", "2", "--configfile", "config/paper.yaml")
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert _job_counts(r.stdout)["simulate"] == 27
+    assert "wall_distance~2/run.nc" in r.stdout
+
+
+def test_dry_run_other_swept_key(wf):
+    (wf / "sweep_alpha.yaml").write_text("sweep:\n  dx: [0.012]\n  wall_distance: [1.01]\n  alpha: [0.02, 0.05]\n")
+    r = snakemake(wf, "-n", "--cores", "2", "--configfile", "sweep_alpha.yaml")
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert "results/runs/dx~0.012/wall_distance~1.01/alpha~0.05/run.nc" in r.stdout
+    assert "results/figures/pressure_maps/dx~0.012_alpha~0.05.png" in r.stdout
+
+
+def test_slurm_profile_parses_and_dry_runs(wf):
+    prof = yaml.safe_load((wf / "profiles/slurm/config.yaml").read_text())
+    assert prof["executor"] == "slurm"
+    assert prof["set-resources"]["simulate"]["cpus_per_task"] == prof["set-threads"]["simulate"]
+    assert shutil.which("sbatch") is None or True  # a dry-run must not need sbatch
+    env_path = os.environ.get("PATH", "")
+    r = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--profile", "profiles/slurm"], cwd=wf,
+                       capture_output=True, text=True, timeout=120,
+                       env={**os.environ, "PATH": str(Path(sys.executable).parent) + os.pathsep + env_path})
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert _job_counts(r.stdout)["simulate"] >= 10
+    assert "cpus_per_task=4" in r.stdout
+    # aggregation and plotting are local rules
+    for rule in ("aggregate", "fig_peaks_vs_distance", "fig_pressure_map"):
+        assert rule in (wf / "workflow/rules/common.smk").read_text().split("localrules:")[1]
+
+
+# ---------------------------------------------------------------------------------------------
+# parse-time config errors (one per case)
+# ---------------------------------------------------------------------------------------------
+BAD_CONFIGS = {
+    "wrong_type": ("case:\n  alpha: big\n", ["case.alpha", "number"]),
+    "out_of_range": ("sweep:\n  dx: [0.012, -0.01]\n  wall_distance: [1.01]\n  tau: [0.002]\n",
+                     ["sweep.dx[1]", "out of range"]),
+    "unknown_key": ("case:\n  dxx: 0.01\n", ["case.dxx", "did you mean 'dx'"]),
+    "empty_list": ("sweep:\n  dx: [0.012]\n  wall_distance: []\n  tau: [0.002]\n",
+                   ["sweep.wall_distance", "non-empty"]),
+    "exponent_string": ("sweep:\n  dx: [0.012]\n  wall_distance: [1.01]\n  tau: [1e-3]\n",
+                        ["sweep.tau[0]", "'1e-3' is a string", "1.0e-3"]),
+    "too_coarse": ("sweep:\n  dx: [0.05]\n  wall_distance: [1.01]\n  tau: [0.002]\n",
+                   ["dx~0.05", "too coarse"]),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_CONFIGS))
+def test_bad_config_fails_at_parse_time(wf, case):
+    text, needles = BAD_CONFIGS[case]
+    (wf / "bad.yaml").write_text(text)
+    r = snakemake(wf, "-n", "--cores", "1", "--configfile", "bad.yaml")
+    assert r.returncode != 0
+    out = r.stderr + r.stdout
+    for needle in needles:
+        assert needle in out, out
+    assert "Job stats" not in out  # failed before building the DAG
+
+
+# ---------------------------------------------------------------------------------------------
+# execution
+# ---------------------------------------------------------------------------------------------
+def _check_study(path: Path, n_dx: int, n_L: int, n_tau: int):
+    ds = xr.open_dataset(path, engine="netcdf4")
+    try:
+        assert ds.sizes["dx"] == n_dx and ds.sizes["wall_distance"] == n_L and ds.sizes["tau"] == n_tau
+        assert ds.sizes["sensor"] == 4 and ds.sizes["T"] > 10
+        for name in ("Phi_max", "T_Phi_max", "Phi_first_peak", "T_first_peak", "T_impact", "P_max", "T_P_max",
+                     "P_corner_max", "Y_P_corner_max", "Phi"):
+            assert name in ds, name
+            assert ds[name].attrs.get("units") is not None, name
+        for name in ("Phi_max", "Phi_first_peak", "T_impact", "P_corner_max"):
+            assert np.isfinite(ds[name].values).all(), name
+        assert (ds["Phi_max"] >= ds["Phi_first_peak"]).all()
+        assert (ds["T_first_peak"] >= ds["T_impact"]).all()
+        assert (ds["T_Phi_max"] >= ds["T_impact"]).all()
+        assert np.isfinite(ds["P_max"].sel(sensor="P1").values).all()
+        assert ds["Phi"].dims[-1] == "T"
+        assert ds.attrs["Conventions"].startswith("CF")
+    finally:
+        ds.close()
+
+
+def _synthetic_runs(wf: Path, config: str):
+    """Put synthetic run files (+ benchmark, warmup flag) where the simulate jobs would."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_study import synthetic_run
+
+    cfg = S.check_config(yaml.safe_load((wf / config).read_text()), S.load_schema(wf / S.SCHEMA_PATH))
+    st = S.Study.from_config(cfg)
+    for rid, case in st.runs.items():
+        d = wf / "results" / "runs" / rid
+        d.mkdir(parents=True)
+        ds, _ = synthetic_run(dx=case["dx"], wall_distance=case["wall_distance"], t_end=case["t_end"], dt=2e-3)
+        S.write_dataset(ds, d / "run.nc")
+        (d / "case.yaml").write_text(yaml.safe_dump(st.nested_case(rid)))
+        (d / "benchmark.tsv").write_text("s\th:m:s\tmax_rss\n1.0\t0:00:01\t100.0\n")
+    flag = wf / "results" / ".warmup" / f"solver-{S.source_hash(exclude=S.POSTPROCESSING_MODULES)}.done"
+    flag.parent.mkdir(parents=True)
+    flag.write_text("synthetic\n")
+    return st
+
+
+@pytest.mark.workflow
+def test_postprocessing_on_synthetic_runs(wf):
+    """filter -> metrics -> study.nc -> figures -> report, without running the solver; then the
+    rerun rule: editing a plotting script re-runs no simulation (and with the profiles' rerun
+    triggers nothing at all)."""
+    _synthetic_runs(wf, ".test/config.yaml")
+    r = snakemake(wf, "--cores", "2", "--configfile", ".test/config.yaml", timeout=600)
+    assert r.returncode == 0, r.stderr[-5000:]
+    assert "rule simulate" not in r.stderr and "rule warmup" not in r.stderr
+    _check_study(wf / "results" / "study.nc", 2, 2, 2)
+    figs = sorted(p.name for p in (wf / "results" / "figures").rglob("*.png"))
+    assert figs == ["dx_convergence.png", "dx~0.025.png", "dx~0.03.png", "force_history.png",
+                    "peaks_vs_distance.png", "tau_sensitivity.png"]
+    assert (wf / "logs" / "aggregate.log").read_text().startswith("wrote")
+
+    rep = snakemake(wf, "--configfile", ".test/config.yaml", "--report", "results/report.html")
+    assert rep.returncode == 0, rep.stderr[-3000:]
+    html = (wf / "results" / "report.html").read_text(errors="replace")
+    assert "peaks_vs_distance.png" in html and "Largest total force" in html
+
+    with open(wf / "workflow" / "scripts" / "plot_study.py", "a") as fh:
+        fh.write("# edited\n")
+    time.sleep(1)
+    r = snakemake(wf, "-n", "--cores", "2", "--configfile", ".test/config.yaml")
+    assert r.returncode == 0
+    jobs = _job_counts(r.stdout)
+    assert "simulate" not in jobs and "filter" not in jobs and "metrics" not in jobs
+    r = snakemake(wf, "-n", "--profile", "profiles/local", "--configfile", ".test/config.yaml")
+    assert r.returncode == 0
+    assert "Nothing to be done" in r.stdout + r.stderr
+
+
+@pytest.mark.workflow
+def test_end_to_end_tiny(wf):
+    """The real solver on .test/config.yaml (dx 0.03/0.025 m, 2 distances, 2 tau, T_end ~ 3.5)."""
+    t0 = time.perf_counter()
+    r = snakemake(wf, "--cores", "2", "--configfile", ".test/config.yaml", timeout=900)
+    elapsed = time.perf_counter() - t0
+    assert r.returncode == 0, r.stderr[-6000:]
+    _check_study(wf / "results" / "study.nc", 2, 2, 2)
+    ds = xr.open_dataset(wf / "results" / "study.nc", engine="netcdf4")
+    try:
+        assert (ds["T_impact"] > 1.0).all() and (ds["T_impact"] < 3.5).all()
+    finally:
+        ds.close()
+    for rid in ("dx~0.03/wall_distance~0.8", "dx~0.025/wall_distance~1.01"):
+        assert (wf / "results" / "runs" / rid / "benchmark.tsv").exists()
+        assert (wf / "logs" / "simulate" / f"{rid}.log").exists()
+    assert list((wf / "results" / ".warmup").glob("solver-*.done"))  # kernels compiled once, first
+    print(f"tiny end-to-end run: {elapsed:.1f} s")

@@ -1,0 +1,21 @@
+# One simulation per (dx, wall_distance, other swept case keys): results/runs/<run>/run.nc.
+rule simulate:
+    input:
+        warmup=ancient(WARMUP_FLAG),
+    output:
+        run="results/runs/{run}/run.nc",
+        case="results/runs/{run}/case.yaml",
+    params:
+        case=lambda w: STUDY.nested_case(w.run),
+        solver=SOLVER_HASH,
+        cache=NUMBA_CACHE,
+    threads: 1
+    resources:
+        runtime=lambda w, threads: S.runtime_minutes(STUDY.runs[w.run], threads),
+        mem_mb=lambda w: S.memory_mb(STUDY.runs[w.run]),
+    log:
+        "logs/simulate/{run}.log",
+    benchmark:
+        "results/runs/{run}/benchmark.tsv"
+    script:
+        "../scripts/simulate.py"

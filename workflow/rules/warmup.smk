@@ -1,0 +1,17 @@
+# Compile the Numba kernels once into the project-local cache before simulations run in
+# parallel (no cache-write race). The flag carries the solver hash: a solver change compiles
+# again. Simulations take the flag as ancient() input: its timestamp never triggers a rerun.
+rule warmup:
+    output:
+        WARMUP_FLAG,
+    params:
+        cache=NUMBA_CACHE,
+        solver=SOLVER_HASH,
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=2000,
+    log:
+        "logs/warmup.log",
+    script:
+        "../scripts/warmup.py"

@@ -1,0 +1,13 @@
+"""One study figure (rules fig_*): solver.figures.<params.figure>."""
+# ruff: noqa: F821  (snakemake is injected by Snakemake)
+from solver import figures, study
+
+with study.redirect_output(snakemake.log[0]):
+    name = snakemake.params.figure
+    opts = dict(snakemake.params.options)
+    if name == "pressure_maps":
+        figures.pressure_maps(list(snakemake.input), snakemake.output[0], labels=list(snakemake.params.labels),
+                              title=snakemake.params.title, **opts)
+    else:
+        getattr(figures, name)(study.open_dataset(snakemake.input[0]), snakemake.output[0], **opts)
+    print(f"wrote {snakemake.output[0]}")

@@ -1,0 +1,20 @@
+"""One simulation (rule simulate): write the run's case YAML, run the solver on it."""
+# ruff: noqa: F821  (snakemake is injected by Snakemake)
+import os
+import sys
+
+os.environ["NUMBA_CACHE_DIR"] = os.path.abspath(snakemake.params.cache)  # before numba is imported
+
+import yaml  # noqa: E402
+
+from solver import study  # noqa: E402
+from solver.cli import main  # noqa: E402
+
+with study.redirect_output(snakemake.log[0]):
+    with open(snakemake.output.case, "w") as fh:
+        yaml.safe_dump(snakemake.params.case, fh, sort_keys=False, default_flow_style=None)
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    threads = max(1, min(snakemake.threads, cpus))  # never more threads than the job's CPUs
+    rc = main(["run", snakemake.output.case, "--output", snakemake.output.run,
+               "--threads", str(threads), "--quiet"])
+sys.exit(rc)

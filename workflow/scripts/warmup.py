@@ -1,0 +1,13 @@
+"""Compile the Numba kernels once into the project-local cache (rule warmup)."""
+# ruff: noqa: F821  (snakemake is injected by Snakemake)
+import os
+import sys
+
+os.environ["NUMBA_CACHE_DIR"] = os.path.abspath(snakemake.params.cache)  # before numba is imported
+
+from solver import study  # noqa: E402
+from solver.cli import main  # noqa: E402
+
+with study.redirect_output(snakemake.log[0]):
+    rc = main(["warmup", "--flag", snakemake.output[0]])
+sys.exit(rc)
