@@ -13,19 +13,16 @@ formulation without the tangential no-slip mirroring (v_w = 2 v_wall - v~_f). Co
 have t_w = 0 (v_w = 0). Enough layers cover the 3h support.
 """
 
-import math
-
 from ._numba import JIT_PARALLEL, njit, prange
 from .eos import tait_density
-from .kernel import SUPPORT
-from .neighbours import cell_of, row_range
+from .kernel import SUPPORT, exp_neg
 
 
 @njit(**JIT_PARALLEL)
-def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, cell_start,
-               x0, y0, inv_cell, ncx, ncy, reach, h, g, rho0, c0, gamma,
+def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, nbr, cnt, h, g, rho0, c0, gamma,
                uw, vw, rhow, pw):
-    """Fill uw, vw [m s-1], rhow [kg m-3], pw [Pa] of every wall particle from the fluid (sorted)."""
+    """Fill uw, vw [m s-1], rhow [kg m-3], pw [Pa] of every wall particle from its fluid
+    neighbours within 3h (candidates: the Verlet list nbr[k, :cnt[k]], :mod:`solver.neighbours`)."""
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)
     for i in prange(xw.shape[0]):
@@ -36,21 +33,19 @@ def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, cell_start,
         sry = 0.0
         su = 0.0
         sv = 0.0
-        cx, cy = cell_of(xi, yi, x0, y0, inv_cell, ncx, ncy)
-        for ry in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
-            j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
-            for j in range(j0, j1):
-                dxx = xi - x[j]
-                dyy = yi - y[j]
-                r2 = dxx * dxx + dyy * dyy
-                if r2 >= supp2:
-                    continue
-                w = math.exp(-r2 * inv_h2)
-                sw += w
-                sp += p[j] * w
-                sry += rho[j] * dyy * w
-                su += u[j] * w
-                sv += v[j] * w
+        for k in range(cnt[i]):
+            j = nbr[i, k]
+            dxx = xi - x[j]
+            dyy = yi - y[j]
+            r2 = dxx * dxx + dyy * dyy
+            if r2 >= supp2:
+                continue
+            w = exp_neg(r2 * inv_h2)
+            sw += w
+            sp += p[j] * w
+            sry += rho[j] * dyy * w
+            su += u[j] * w
+            sv += v[j] * w
         if sw > 0.0:
             pi_ = (sp - g * sry) / sw
             if pi_ < 0.0:

@@ -12,8 +12,7 @@ import math
 import numpy as np
 
 from ._numba import JIT, JIT_PARALLEL, njit, prange
-from .kernel import SUPPORT
-from .neighbours import cell_of, row_range
+from .kernel import SUPPORT, exp_neg
 
 #: eta^2 = ETA2_FACTOR * h^2 regularises 1/r^2 in Pi and the time-step limit
 ETA2_FACTOR = 0.01
@@ -59,9 +58,8 @@ def momentum_ij(m_j, prho2_i, prho2_j, pi_ij, gx, gy):
 
 
 @njit(**JIT_PARALLEL)
-def fluid_rates(x, y, u, v, rho, p, cell_start,
-                xw, yw, uw, vw, rhow, pw, cell_start_w,
-                x0, y0, inv_cell, ncx, ncy, reach,
+def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
+                xw, yw, uw, vw, rhow, pw, nbrw, cntw,
                 m, vol_w, h, c0, alpha, beta, delta, g,
                 acc_x, acc_y, drho, visc_rate):
     """Fill the rates of every fluid particle i (eqs. 2, 3, 5) from fluid and wall neighbours.
@@ -69,7 +67,8 @@ def fluid_rates(x, y, u, v, rho, p, cell_start,
     m[j] [kg m-1] are the fluid masses; a wall particle has the fixed volume vol_w [m2 per m]
     (its lattice cell) and the mass rhow[j] * vol_w. acc_x, acc_y [m s-2] include gravity (0, -g); drho [kg m-3 s-1] includes the diffusion
     term D_i (fluid and wall neighbours; wall densities carry the hydrostatic extrapolation); visc_rate[i] = max_j |h v_ij.x_ij / (r^2 + eta^2)|
-    [m s-1] for the viscous time-step limit. Both particle sets must be sorted by cell.
+    [m s-1] for the viscous time-step limit. The candidates j are the Verlet lists nbr[i, :cnt[i]]
+    (fluid) and nbrw[i, :cntw[i]] (wall) of :mod:`solver.neighbours`; only pairs with r < 3h enter.
     """
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)
@@ -101,53 +100,51 @@ def fluid_rates(x, y, u, v, rho, p, cell_start,
         ay = 0.0
         dr = 0.0
         vmax = 0.0
-        cx, cy = cell_of(xi, yi, x0, y0, inv_cell, ncx, ncy)
-        for ry in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
-            j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
-            for j in range(j0, j1):
-                rx = xi - x[j]
-                ryy = yi - y[j]
-                r2 = rx * rx + ryy * ryy
-                if r2 >= supp2:  # the self pair (r = 0) adds exactly zero to every term
-                    continue
-                w = wnorm * math.exp(-r2 * inv_h2)
-                fac = -2.0 * inv_h2 * w
-                gx = fac * rx
-                gy = fac * ryy
-                rhoj = rho[j]
-                volj = vol[j]
-                uij = ui - u[j]
-                vij = vi - v[j]
-                dr += continuity_ij(rhoi, volj, uij, vij, gx, gy)
-                dr += diffusion_ij(rhoi, rhoj, volj, w, delta, h, c0)
-                mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
-                vmax = max(vmax, abs(mu))
-                pij = artificial_viscosity_ij(min(mu, 0.0), inv_rhoi, inv_rho[j], c0, alpha, beta)
-                fx, fy = momentum_ij(m[j], pri, prho2[j], pij, gx, gy)
-                ax += fx
-                ay += fy
-            j0, j1 = row_range(cell_start_w, cx, ry, ncx, reach)
-            for j in range(j0, j1):
-                rx = xi - xw[j]
-                ryy = yi - yw[j]
-                r2 = rx * rx + ryy * ryy
-                if r2 >= supp2:  # the self pair (r = 0) adds exactly zero to every term
-                    continue
-                w = wnorm * math.exp(-r2 * inv_h2)
-                fac = -2.0 * inv_h2 * w
-                gx = fac * rx
-                gy = fac * ryy
-                rhoj = rhow[j]
-                dr += continuity_ij(rhoi, vol_w, ui, vi, gx, gy)  # the wall is at rest
-                dr += diffusion_ij(rhoi, rhoj, vol_w, w, delta, h, c0)
-                uij = ui - uw[j]
-                vij = vi - vw[j]
-                mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
-                vmax = max(vmax, abs(mu))
-                pij = artificial_viscosity_ij(min(mu, 0.0), inv_rhoi, inv_rhow[j], c0, alpha, beta)
-                fx, fy = momentum_ij(rhoj * vol_w, pri, prho2w[j], pij, gx, gy)
-                ax += fx
-                ay += fy
+        for k in range(cnt[i]):
+            j = nbr[i, k]
+            rx = xi - x[j]
+            ryy = yi - y[j]
+            r2 = rx * rx + ryy * ryy
+            if r2 >= supp2:
+                continue
+            w = wnorm * exp_neg(r2 * inv_h2)
+            fac = -2.0 * inv_h2 * w
+            gx = fac * rx
+            gy = fac * ryy
+            rhoj = rho[j]
+            volj = vol[j]
+            uij = ui - u[j]
+            vij = vi - v[j]
+            dr += continuity_ij(rhoi, volj, uij, vij, gx, gy)
+            dr += diffusion_ij(rhoi, rhoj, volj, w, delta, h, c0)
+            mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
+            vmax = max(vmax, abs(mu))
+            pij = artificial_viscosity_ij(min(mu, 0.0), inv_rhoi, inv_rho[j], c0, alpha, beta)
+            fx, fy = momentum_ij(m[j], pri, prho2[j], pij, gx, gy)
+            ax += fx
+            ay += fy
+        for k in range(cntw[i]):
+            j = nbrw[i, k]
+            rx = xi - xw[j]
+            ryy = yi - yw[j]
+            r2 = rx * rx + ryy * ryy
+            if r2 >= supp2:
+                continue
+            w = wnorm * exp_neg(r2 * inv_h2)
+            fac = -2.0 * inv_h2 * w
+            gx = fac * rx
+            gy = fac * ryy
+            rhoj = rhow[j]
+            dr += continuity_ij(rhoi, vol_w, ui, vi, gx, gy)  # the wall is at rest
+            dr += diffusion_ij(rhoi, rhoj, vol_w, w, delta, h, c0)
+            uij = ui - uw[j]
+            vij = vi - vw[j]
+            mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
+            vmax = max(vmax, abs(mu))
+            pij = artificial_viscosity_ij(min(mu, 0.0), inv_rhoi, inv_rhow[j], c0, alpha, beta)
+            fx, fy = momentum_ij(rhoj * vol_w, pri, prho2w[j], pij, gx, gy)
+            ax += fx
+            ay += fy
         acc_x[i] = ax
         acc_y[i] = ay - g
         drho[i] = dr

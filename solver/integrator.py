@@ -14,8 +14,7 @@ import math
 import numpy as np
 
 from ._numba import JIT, JIT_PARALLEL, njit, prange
-from .kernel import SUPPORT
-from .neighbours import cell_of, row_range
+from .kernel import SUPPORT, exp_neg
 
 
 @njit(**JIT_PARALLEL)
@@ -53,38 +52,36 @@ def time_step(acc_x, acc_y, visc_rate, h, c0, cfl):
 
 
 @njit(**JIT_PARALLEL)
-def shepard_density(x, y, rho, cell_start, xw, yw, rhow, cell_start_w,
-                    x0, y0, inv_cell, ncx, ncy, reach, m, vol_w, h, rho_out):
+def shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, rho_out):
     """Density re-initialisation, eq. (6): rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij [kg m-3].
 
-    The sums run over fluid (masses m[j]) and wall neighbours (mass rhow[j] vol_w, volume vol_w),
-    the self term included; the W normalisation cancels.
+    The sums run over fluid (masses m[j]) and wall neighbours (mass rhow[j] vol_w, volume vol_w)
+    within 3h, the self term included (W_ii = 1 in the units where the W normalisation cancels);
+    candidates are the Verlet lists nbr[i, :cnt[i]] and nbrw[i, :cntw[i]] (:mod:`solver.neighbours`).
     """
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)
     for i in prange(x.shape[0]):
         xi = x[i]
         yi = y[i]
-        num = 0.0
-        den = 0.0
-        cx, cy = cell_of(xi, yi, x0, y0, inv_cell, ncx, ncy)
-        for ry in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
-            j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
-            for j in range(j0, j1):
-                rx = xi - x[j]
-                ryy = yi - y[j]
-                r2 = rx * rx + ryy * ryy
-                if r2 < supp2:
-                    w = math.exp(-r2 * inv_h2)
-                    num += m[j] * w
-                    den += m[j] / rho[j] * w
-            j0, j1 = row_range(cell_start_w, cx, ry, ncx, reach)
-            for j in range(j0, j1):
-                rx = xi - xw[j]
-                ryy = yi - yw[j]
-                r2 = rx * rx + ryy * ryy
-                if r2 < supp2:
-                    w = math.exp(-r2 * inv_h2)
-                    num += rhow[j] * vol_w * w
-                    den += vol_w * w
+        num = m[i]
+        den = m[i] / rho[i]
+        for k in range(cnt[i]):
+            j = nbr[i, k]
+            rx = xi - x[j]
+            ryy = yi - y[j]
+            r2 = rx * rx + ryy * ryy
+            if r2 < supp2:
+                w = exp_neg(r2 * inv_h2)
+                num += m[j] * w
+                den += m[j] / rho[j] * w
+        for k in range(cntw[i]):
+            j = nbrw[i, k]
+            rx = xi - xw[j]
+            ryy = yi - yw[j]
+            r2 = rx * rx + ryy * ryy
+            if r2 < supp2:
+                w = exp_neg(r2 * inv_h2)
+                num += rhow[j] * vol_w * w
+                den += vol_w * w
         rho_out[i] = num / den

@@ -6,10 +6,39 @@ Its integral over the plane is 1 - exp(-9) (the truncation).
 
 import math
 
+import numpy as np
+
 from ._numba import JIT, njit
 
 #: the kernel support in units of h (eq. 1: W = 0 for R >= 3)
 SUPPORT = 3.0
+
+#: exp(-(k + 1/2) / EXP_STEPS) for k = 0 .. EXP_TABLE_SIZE - 1: the table of :func:`exp_neg`
+EXP_STEPS = 8
+EXP_TABLE_SIZE = 128  # covers q2 < 16 (the support is q2 < 9; lists reach (3 + skin)^2)
+_EXP_TABLE = np.exp(-(np.arange(EXP_TABLE_SIZE) + 0.5) / EXP_STEPS)
+#: Taylor coefficients 1/k! of exp(-s) = sum_k (-s)^k / k!, k = 0 .. 8
+_C = [1.0 / math.factorial(k) for k in range(9)]
+C0, C1, C2, C3, C4, C5, C6, C7, C8 = _C
+
+
+@njit(**JIT)
+def exp_neg(q2):
+    """exp(-q2) for 0 <= q2 < 16 (eq. 1's Gaussian), within 3 ulp of math.exp and cheaper.
+
+    exp(-q2) = exp(-c_k) exp(s) with c_k = (k + 1/2)/8 the nearest table node (k = floor(8 q2)),
+    s = c_k - q2 in (-1/16, 1/16], and exp(s) by its Taylor polynomial of degree 8 (remainder
+    < 1/16^9/9! = 4e-17). Measured 1.7 ms of 7.9 ms less in :func:`solver.equations.fluid_rates`
+    at dx = 3 mm than math.exp (glibc), one thread. Out-of-range q2 clamps to the table (values for q2 >= 16 are wrong,
+    callers only use q2 < 9 or mask the pair).
+    """
+    kf = min(math.floor(q2 * EXP_STEPS), EXP_TABLE_SIZE - 1.0)
+    s = (kf + 0.5) * (1.0 / EXP_STEPS) - q2  # exp(-q2) = exp(-c_k) exp(s)
+    s2 = s * s
+    s4 = s2 * s2
+    # Estrin's scheme: a short dependency chain
+    poly = ((C0 + C1 * s) + s2 * (C2 + C3 * s)) + s4 * (((C4 + C5 * s) + s2 * (C6 + C7 * s)) + s4 * C8)
+    return _EXP_TABLE[int(kf)] * poly
 
 
 @njit(**JIT)

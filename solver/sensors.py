@@ -19,8 +19,12 @@ from .neighbours import cell_of, row_range
 
 
 @njit(**JIT_PARALLEL)
-def sensor_readings(xs, ys, x, y, p, cell_start, x0, y0, inv_cell, ncx, ncy, reach, h, p_out, n_out):
-    """Fill p_out[s] [Pa] by eq. (7) (NaN if no fluid particle) and n_out[s] (fluid particles in support)."""
+def sensor_readings(xs, ys, x, y, p, order, cell_start, x0, y0, inv_cell, ncx, ncy, reach, h, p_out, n_out):
+    """Fill p_out[s] [Pa] by eq. (7) (NaN if no fluid particle) and n_out[s] (fluid particles in support).
+
+    x, y, p need not be sorted: ``order`` and ``cell_start`` are their cell sort
+    (:func:`solver.neighbours.sort_by_cell`), the particles of cell c being order[cell_start[c]:cell_start[c+1]].
+    """
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)
     for s in prange(xs.shape[0]):
@@ -31,7 +35,8 @@ def sensor_readings(xs, ys, x, y, p, cell_start, x0, y0, inv_cell, ncx, ncy, rea
         if cx >= 0:
             for ry in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
                 j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
-                for j in range(j0, j1):
+                for jj in range(j0, j1):
+                    j = order[jj]
                     dxx = xs[s] - x[j]
                     dyy = ys[s] - y[j]
                     r2 = dxx * dxx + dyy * dyy

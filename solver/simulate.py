@@ -1,9 +1,11 @@
 """The time loop: drives the jitted kernels and returns the run as an ``xarray.Dataset`` (no disk I/O).
 
-One step n -> n+1: sort the fluid by cell, pressure by eq. (4), wall state (Adami extrapolation),
-every ``reinit_every`` steps the Shepard re-initialisation eq. (6), every ``sample_every`` steps
-the sensor readings eq. (7), the force eq. (9) and the kinematics, then the rates eqs. (2), (3),
-(5), the time step and the Verlet update.
+One step n -> n+1: when a fluid particle has moved more than skin/2 since the last rebuild, sort
+the fluid by cell and rebuild the Verlet lists (:mod:`solver.neighbours`); pressure by eq. (4),
+wall state (Adami extrapolation), every ``reinit_every`` steps the Shepard re-initialisation
+eq. (6), every ``sample_every`` steps the sensor readings eq. (7) (over a cell sort of the
+current positions), the force eq. (9) and the kinematics, then the rates eqs. (2), (3), (5),
+the time step and the Verlet update.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import xarray as xr
 from . import boundary, eos, equations, geometry, integrator, sensors
 from .config import PARAMETERS, Case
 from .kernel import SUPPORT
-from .neighbours import Grid
+from .neighbours import SKIN_FACTOR, Grid, VerletLists
 
 
 class SimulationError(RuntimeError):
@@ -89,8 +91,9 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     rho0, gam, g = ph.rho0, ph.gamma, ph.g
     n_l = parts.n_layers
     top = 2.0 * case.geometry.tank_height
+    skin = SKIN_FACTOR * h
     grid = Grid(-n_l * parts.dx - 1e-9, -n_l * parts.dx - 1e-9, parts.x_wall + n_l * parts.dx + 1e-9,
-                top, SUPPORT * h)
+                top, SUPPORT * h + skin)
     ga = grid.args
 
     # wall particles: static, sorted once
@@ -101,12 +104,13 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     txw, tyw = parts.txw[order_w], parts.tyw[order_w]
     nw = xw.size
     uw, vw, rhow, pw = (np.zeros(nw) for _ in range(4))
+    lists = VerletLists(grid, SUPPORT * h, skin, parts.dx, xw, yw, cs_w)
 
     x, y, rho = parts.x.copy(), parts.y.copy(), parts.rho.copy()
     n = x.size
     u, v = np.zeros(n), np.zeros(n)
     u_old, v_old, rho_old = u.copy(), v.copy(), rho.copy()
-    ids = np.arange(n)  # particle identity (arrays are re-sorted by cell every step)
+    ids = np.arange(n)  # particle identity (arrays are re-sorted by cell at every list rebuild)
     p = np.empty(n)
     acc_x, acc_y, drho, visc = (np.empty(n) for _ in range(4))
 
@@ -122,13 +126,20 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     report = progress if isinstance(progress, Progress) else (
         Progress(nu.t_end, n + nw) if progress else None)
 
+    order_s, cs_s = np.empty(n, np.int64), np.zeros(grid.ncx * grid.ncy + 1, np.int64)
+
     def set_walls():
-        boundary.wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, cs, *ga, h, g, rho0, c0, gam,
-                            uw, vw, rhow, pw)
+        boundary.wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
+                            gam, uw, vw, rhow, pw)
 
     def sample(t):
-        sensors.sensor_readings(xs_pt, y_pt, x, y, p, cs, *ga, h, p_pt, n_pt)
-        sensors.sensor_readings(xs_arr, y_arr, x, y, p, cs, *ga, h, p_arr, n_arr)
+        # a cell sort of the current positions (no permutation) for the sensors, eq. (7)
+        _, _, outside = grid.sort(x, y, order_s, cs_s)
+        if outside:
+            raise SimulationError(f"{outside} fluid particle(s) left the tank (or became NaN) at "
+                                  f"T = {t / tscale:.4f}")
+        sensors.sensor_readings(xs_pt, y_pt, x, y, p, order_s, cs_s, *ga, h, p_pt, n_pt)
+        sensors.sensor_readings(xs_arr, y_arr, x, y, p, order_s, cs_s, *ga, h, p_arr, n_arr)
         series.time.append(t)
         series.p_sensor.append(sensors.apply_threshold(p_pt, n_pt, nmax_pt, so.sensor_min_fraction))
         series.n_sensor.append(n_pt.copy())
@@ -148,13 +159,20 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
                                      p[back], rho[back]))
 
     # compile (or load from cache) every kernel before the timed loop
-    _, cs, _ = grid.sort(x, y)
+    order, cs, _ = grid.sort(x, y)
+    xo, yo = x[order], y[order]
+    lists.build(xo, yo, cs)
+    lists.stale(xo, yo)
+    lists.reset()  # the timed loop builds its own lists
     eos.pressure_field(rho, rho0, c0, gam, p)
-    set_walls()
-    integrator.shepard_density(x, y, rho, cs, xw, yw, rhow, cs_w, *ga, m, vol_w, h, np.empty(n))
-    sensors.sensor_readings(xs_pt, y_pt, x, y, p, cs, *ga, h, p_pt, n_pt)
-    equations.fluid_rates(x, y, u, v, rho, p, cs, xw, yw, uw, vw, rhow, pw, cs_w, *ga,
-                          m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, acc_x, acc_y, drho, visc)
+    boundary.wall_state(xw, yw, txw, tyw, xo, yo, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
+                        gam, uw, vw, rhow, pw)
+    integrator.shepard_density(xo, yo, rho, *lists.fluid_args[:2], xw, yw, rhow, *lists.fluid_args[2:],
+                               m, vol_w, h, np.empty(n))
+    sensors.sensor_readings(xs_pt, y_pt, x, y, p, order, cs, *ga, h, p_pt, n_pt)
+    equations.fluid_rates(xo, yo, u, v, rho, p, *lists.fluid_args[:2], xw, yw, uw, vw, rhow, pw,
+                          *lists.fluid_args[2:], m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g,
+                          acc_x, acc_y, drho, visc)
     integrator.time_step(acc_x, acc_y, visc, h, c0, nu.cfl)
     integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, 1e-9, True,
                            *(np.empty(n) for _ in range(5)))
@@ -166,17 +184,20 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     if report is not None:
         report.start()
     while True:
-        order, cs, outside = grid.sort(x, y)
-        if outside:
-            raise SimulationError(f"{outside} fluid particle(s) left the tank (or became NaN) at "
-                                  f"T = {t / tscale:.4f}")
-        x, y, u, v, rho, ids, m = x[order], y[order], u[order], v[order], rho[order], ids[order], m[order]
-        u_old, v_old, rho_old = u_old[order], v_old[order], rho_old[order]
+        if lists.stale(x, y):
+            order, cs, outside = grid.sort(x, y)
+            if outside:
+                raise SimulationError(f"{outside} fluid particle(s) left the tank (or became NaN) at "
+                                      f"T = {t / tscale:.4f}")
+            x, y, u, v, rho, ids, m = x[order], y[order], u[order], v[order], rho[order], ids[order], m[order]
+            u_old, v_old, rho_old = u_old[order], v_old[order], rho_old[order]
+            lists.build(x, y, cs)
+        nbr, cnt, nbrw, cntw = lists.fluid_args
         eos.pressure_field(rho, rho0, c0, gam, p)
         set_walls()
         if nu.reinit_every and step > 0 and step % nu.reinit_every == 0:
             rho_new = np.empty(n)
-            integrator.shepard_density(x, y, rho, cs, xw, yw, rhow, cs_w, *ga, m, vol_w, h, rho_new)
+            integrator.shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, rho_new)
             rho, rho_old = rho_new, rho_new.copy()
             eos.pressure_field(rho, rho0, c0, gam, p)
             set_walls()
@@ -186,7 +207,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             vmax2 = max(vmax2, float(np.max(u * u + v * v)))
         if done:
             break
-        equations.fluid_rates(x, y, u, v, rho, p, cs, xw, yw, uw, vw, rhow, pw, cs_w, *ga,
+        equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, xw, yw, uw, vw, rhow, pw, nbrw, cntw,
                               m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, acc_x, acc_y, drho, visc)
         dt = min(integrator.time_step(acc_x, acc_y, visc, h, c0, nu.cfl), t_stop - t)
         if not dt > 0.0:
@@ -204,7 +225,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     wall_time = time.perf_counter() - wall0
     stats = dict(n_steps=step, wall_time_s=wall_time, dt_min=min(dts) if dts else 0.0,
                  dt_max=max(dts) if dts else 0.0, dt_mean=float(np.mean(dts)) if dts else 0.0,
-                 mach_max=math.sqrt(vmax2) / c0, n_fluid=n, n_boundary=nw,
+                 mach_max=math.sqrt(vmax2) / c0, n_fluid=n, n_boundary=nw, n_list_builds=lists.n_builds,
                  particle_steps_per_s=step * (n + nw) / wall_time if wall_time > 0 else 0.0)
     return _dataset(case, parts, series, stats, y_pt, nmax_pt, y_arr, nmax_arr)
 
@@ -292,6 +313,7 @@ def _dataset(case, parts, s: _Series, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> 
         n_fluid=(stats["n_fluid"], "1", "fluid particles"),
         n_boundary=(stats["n_boundary"], "1", "wall (dummy) particles"),
         n_steps=(stats["n_steps"], "1", "integration steps"),
+        n_list_builds=(stats["n_list_builds"], "1", "Verlet neighbour-list rebuilds (fluid re-sorted by cell)"),
         wall_time_s=(stats["wall_time_s"], "s", "wall time of the time-stepping loop (JIT excluded)"),
         particle_steps_per_s=(stats["particle_steps_per_s"], "s-1",
                               "(fluid + wall particles) x steps / wall_time_s"),

@@ -7,7 +7,7 @@ import reference as ref
 from solver import boundary, eos, equations, geometry, integrator, sensors
 from solver.config import Case
 from solver.kernel import SUPPORT
-from solver.neighbours import Grid
+from solver.neighbours import SKIN_FACTOR, Grid, VerletLists
 
 
 @pytest.fixture(scope="module")
@@ -24,19 +24,23 @@ def state():
     v = rng.normal(0, 0.5, n)
     rho = P.rho * (1 + rng.normal(0, 2e-3, n))
     ph = case.physics
+    skin = SKIN_FACTOR * P.h
     grid = Grid(-P.n_layers * P.dx - 1e-9, -P.n_layers * P.dx - 1e-9, P.x_wall + P.n_layers * P.dx + 1e-9,
-                1.0, SUPPORT * P.h)
+                1.0, SUPPORT * P.h + skin)
     o, cs, out = grid.sort(x, y)
     ow, csw, outw = grid.sort(P.xw, P.yw)
     assert out == 0 and outw == 0
     s = dict(case=case, P=P, grid=grid, cs=cs, csw=csw, x=x[o], y=y[o], u=u[o], v=v[o], rho=rho[o],
              m=P.mass[o], xw=P.xw[ow], yw=P.yw[ow], txw=P.txw[ow], tyw=P.tyw[ow])
+    lists = VerletLists(grid, SUPPORT * P.h, skin, P.dx, s["xw"], s["yw"], csw)
+    lists.build(s["x"], s["y"], cs)
+    s["lists"] = lists
     s["p"] = np.empty(n)
     eos.pressure_field(s["rho"], ph.rho0, case.c0, ph.gamma, s["p"])
     nw = s["xw"].size
     s["uw"], s["vw"], s["rhow"], s["pw"] = (np.zeros(nw) for _ in range(4))
     boundary.wall_state(s["xw"], s["yw"], s["txw"], s["tyw"], s["x"], s["y"], s["u"], s["v"], s["rho"],
-                        s["p"], cs, *grid.args, P.h, ph.g, ph.rho0, case.c0, ph.gamma,
+                        s["p"], lists.wnbr, lists.wcnt, P.h, ph.g, ph.rho0, case.c0, ph.gamma,
                         s["uw"], s["vw"], s["rhow"], s["pw"])
     return s
 
@@ -65,8 +69,9 @@ def test_fluid_rates_match_reference(state):
     s, c, ph = state, state["case"], state["case"].physics
     n = s["x"].size
     ax, ay, dr, vis = (np.empty(n) for _ in range(4))
-    args = (s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], s["cs"], s["xw"], s["yw"], s["uw"], s["vw"],
-            s["rhow"], s["pw"], s["csw"], *s["grid"].args, s["m"], s["P"].vol_w, s["P"].h, c.c0,
+    nbr, cnt, nbrw, cntw = s["lists"].fluid_args
+    args = (s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], nbr, cnt, s["xw"], s["yw"], s["uw"], s["vw"],
+            s["rhow"], s["pw"], nbrw, cntw, s["m"], s["P"].vol_w, s["P"].h, c.c0,
             0.1, 0.05, ph.delta, ph.g)
     equations.fluid_rates(*args, ax, ay, dr, vis)
     rax, ray, rdr = ref.rates(s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], s["m"], s["xw"], s["yw"],
@@ -86,8 +91,9 @@ def test_fluid_rates_match_reference(state):
 def test_shepard_matches_reference(state):
     s = state
     out = np.empty(s["x"].size)
-    integrator.shepard_density(s["x"], s["y"], s["rho"], s["cs"], s["xw"], s["yw"], s["rhow"], s["csw"],
-                               *s["grid"].args, s["m"], s["P"].vol_w, s["P"].h, out)
+    nbr, cnt, nbrw, cntw = s["lists"].fluid_args
+    integrator.shepard_density(s["x"], s["y"], s["rho"], nbr, cnt, s["xw"], s["yw"], s["rhow"], nbrw, cntw,
+                               s["m"], s["P"].vol_w, s["P"].h, out)
     np.testing.assert_allclose(out, ref.shepard(s["x"], s["y"], s["rho"], s["m"], s["xw"], s["yw"],
                                                 s["rhow"], s["P"].vol_w, s["P"].h), rtol=1e-12)
 
@@ -97,7 +103,8 @@ def test_sensor_readings_match_reference(state):
     xs = np.array([s["P"].x_wall, s["P"].x_wall - 0.05, 0.1, 2.0])
     ys = np.array([0.003, 0.1, 0.2, 0.2])
     ps, ns = np.empty(4), np.empty(4, np.int64)
-    sensors.sensor_readings(xs, ys, s["x"], s["y"], s["p"], s["cs"], *s["grid"].args, s["P"].h, ps, ns)
+    order = np.arange(s["x"].size)  # the fixture's arrays are sorted by cell already
+    sensors.sensor_readings(xs, ys, s["x"], s["y"], s["p"], order, s["cs"], *s["grid"].args, s["P"].h, ps, ns)
     rp, rn = ref.sensor(xs[:3], ys[:3], s["x"], s["y"], s["p"], s["P"].h)
     np.testing.assert_allclose(ps[:3], rp, rtol=1e-12)
     np.testing.assert_array_equal(ns[:3], rn)
@@ -116,21 +123,26 @@ def test_momentum_conserved_without_gravity_and_walls():
     rho = rho0 * (1 + rng.normal(0, 1e-3, n))
     m = rho * dx * dx
     u_old, v_old, rho_old = u.copy(), v.copy(), rho.copy()
-    grid = Grid(-1.0, -1.0, 1.2, 1.2, 3 * h)
+    skin = SKIN_FACTOR * h
+    grid = Grid(-1.0, -1.0, 1.2, 1.2, 3 * h + skin)
     empty = np.zeros(0)
     cs_w = np.zeros(grid.ncx * grid.ncy + 1, np.int64)
+    lists = VerletLists(grid, 3 * h, skin, dx, empty, empty, cs_w)
     p = np.empty(n)
     p0 = np.array([np.sum(m * u), np.sum(m * v)])
     scale = np.sum(m * np.hypot(u, v))
     for step in range(60):
-        o, cs, out = grid.sort(x, y)
-        assert out == 0
-        x, y, u, v, rho, m = x[o], y[o], u[o], v[o], rho[o], m[o]
-        u_old, v_old, rho_old = u_old[o], v_old[o], rho_old[o]
+        if lists.stale(x, y):  # re-sort and rebuild the Verlet lists as the solver does
+            o, cs, out = grid.sort(x, y)
+            assert out == 0
+            x, y, u, v, rho, m = x[o], y[o], u[o], v[o], rho[o], m[o]
+            u_old, v_old, rho_old = u_old[o], v_old[o], rho_old[o]
+            lists.build(x, y, cs)
         eos.pressure_field(rho, rho0, c0, gamma, p)
         ax, ay, dr, vis = (np.empty(n) for _ in range(4))
-        equations.fluid_rates(x, y, u, v, rho, p, cs, empty, empty, empty, empty, empty, empty, cs_w,
-                              *grid.args, m, dx * dx, h, c0, 0.1, 0.1, 0.1, 0.0, ax, ay, dr, vis)
+        nbr, cnt, nbrw, cntw = lists.fluid_args
+        equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, empty, empty, empty, empty, empty, empty, nbrw,
+                              cntw, m, dx * dx, h, c0, 0.1, 0.1, 0.1, 0.0, ax, ay, dr, vis)
         force_scale = np.sum(m * np.hypot(ax, ay))
         assert abs(np.sum(m * ax)) < 1e-12 * force_scale and abs(np.sum(m * ay)) < 1e-12 * force_scale
         dt = integrator.time_step(ax, ay, vis, h, c0, 0.25)

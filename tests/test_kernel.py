@@ -52,3 +52,11 @@ def test_gradient_is_odd_and_matches_reference_and_finite_difference():
 
 def test_py_func_agrees_with_jitted():
     assert kernel.w_gauss.py_func(0.004, 0.003) == pytest.approx(kernel.w_gauss(0.004, 0.003), rel=1e-15)
+
+
+def test_exp_neg_within_3_ulp_of_exp_over_the_support_and_lists():
+    rng = np.random.default_rng(5)
+    q2 = np.r_[np.linspace(0.0, 16.0, 20001)[:-1], rng.uniform(0.0, 16.0, 20000), 9.0, np.nextafter(9.0, 0)]
+    got = np.array([kernel.exp_neg(q) for q in q2])
+    want = np.exp(-q2)
+    assert np.max(np.abs(got - want) / np.spacing(want)) <= 3.0

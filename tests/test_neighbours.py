@@ -1,9 +1,9 @@
-"""The cell-linked list returns exactly the brute-force pair set."""
+"""The cell-linked list and the Verlet lists return exactly the brute-force pair sets."""
 
 import numpy as np
 import pytest
 
-from solver.neighbours import Grid, pairs_within
+from solver.neighbours import SKIN_FACTOR, Grid, VerletLists, list_pairs, pairs_within
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -42,3 +42,58 @@ def test_sort_is_a_stable_permutation_and_reports_outside_points():
     x[7] = 1.5
     y[8] = np.nan
     assert grid.sort(x, y)[2] == 2
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_verlet_lists_cover_brute_force_after_moves_below_half_skin(seed):
+    """Lists built at radius 3h + skin, particles then moved by up to (just under) skin/2 each:
+    the listed pairs with r < 3h at the new positions are exactly the brute-force pairs, for the
+    fluid-fluid, fluid-wall and wall-fluid lists; a larger move makes the lists stale."""
+    rng = np.random.default_rng(seed)
+    h = 0.01
+    support, skin = 3 * h, SKIN_FACTOR * h
+    n, nw = 1500, 400
+    x, y = rng.uniform(0, 1.0, n), rng.uniform(0, 0.6, n)
+    xw, yw = rng.uniform(0, 1.0, nw), rng.uniform(-0.03, 0.0, nw)
+    grid = Grid(-0.05, -0.05, 1.05, 0.65, support + skin)
+    ow, csw, _ = grid.sort(xw, yw)
+    xw, yw = xw[ow], yw[ow]
+    o, cs, outside = grid.sort(x, y)
+    assert outside == 0
+    x, y = x[o], y[o]
+    lists = VerletLists(grid, support, skin, 0.1, xw, yw, csw)  # narrow rows: overflow, growth
+    width0 = lists.width
+    lists.build(x, y, cs)
+    assert lists.width > width0 and not lists.stale(x, y)
+    ang = rng.uniform(0, 2 * np.pi, n)
+    step = 0.4999 * skin * rng.uniform(0.9, 1.0, n)
+    x1, y1 = x + step * np.cos(ang), y + step * np.sin(ang)
+    assert not lists.stale(x1, y1)
+
+    def within(nbr, cnt, xa, ya, xb, yb):
+        pairs = list_pairs(nbr, cnt)
+        d2 = (xa[pairs[:, 0]] - xb[pairs[:, 1]]) ** 2 + (ya[pairs[:, 0]] - yb[pairs[:, 1]]) ** 2
+        return {(int(i), int(j)) for i, j in pairs[d2 < support**2]}
+
+    def brute(xa, ya, xb, yb, same):
+        d2 = (xa[:, None] - xb[None, :]) ** 2 + (ya[:, None] - yb[None, :]) ** 2
+        bi, bj = np.nonzero(d2 < support**2)
+        return {(int(i), int(j)) for i, j in zip(bi, bj) if not (same and i == j)}
+
+    assert within(lists.nbr, lists.cnt, x1, y1, x1, y1) == brute(x1, y1, x1, y1, True)
+    assert within(lists.nbrw, lists.cntw, x1, y1, xw, yw) == brute(x1, y1, xw, yw, False)
+    assert within(lists.wnbr, lists.wcnt, xw, yw, x1, y1) == brute(xw, yw, x1, y1, False)
+    # every list holds exactly the pairs within 3h + skin at the build (no truncation, no extras)
+    assert within_radius(lists.nbr, lists.cnt, x, y, x, y, support + skin)
+    x1[17] = x[17] + 0.51 * skin
+    assert lists.stale(x1, y1)
+    x1[17] = np.nan
+    assert lists.stale(x1, y1)
+
+
+def within_radius(nbr, cnt, xa, ya, xb, yb, radius):
+    pairs = list_pairs(nbr, cnt)
+    d2 = (xa[:, None] - xb[None, :]) ** 2 + (ya[:, None] - yb[None, :]) ** 2
+    np.fill_diagonal(d2, np.inf)
+    bi, bj = np.nonzero(d2 < radius**2)
+    return {(int(i), int(j)) for i, j in pairs} == {(int(i), int(j)) for i, j in zip(bi, bj)}

@@ -17,7 +17,7 @@ def read(xs, ys, x, y, p, h):
     grid = Grid(-0.1, -0.1, 2.0, 2.0, SUPPORT * h)
     o, cs, out = grid.sort(x, y)
     ps, ns = np.empty(len(xs)), np.empty(len(xs), np.int64)
-    sensors.sensor_readings(np.asarray(xs, float), np.asarray(ys, float), x[o], y[o], p[o], cs,
+    sensors.sensor_readings(np.asarray(xs, float), np.asarray(ys, float), x, y, p, o, cs,
                             *grid.args, h, ps, ns)
     return ps, ns
 
