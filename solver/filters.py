@@ -11,7 +11,10 @@ The normalisation constant pi**-1/2 tau**-1 of eq. (1) cancels in eq. (8), so it
 out. Sums run over the samples actually present, so
 
 * NaN samples (invalid sensor readings, paper §2.2 particle-count threshold) get weight 0
-  and do not propagate; the output is NaN only where no valid sample lies within 3 tau;
+  and do not propagate; an invalid sample stays NaN in the output (the filter never fills
+  an invalid reading from its neighbours: before the first valid reading after the impact
+  there is no water at the sensor, and filling would move the impact earlier and carry the
+  first, noisiest valid samples backwards);
 * at the ends of the record the window is one-sided and renormalised (a constant is
   preserved exactly up to rounding, a linear trend acquires a bias of order tau there);
 * the sampling may be non-uniform (the solver's time step varies and the sensors are
@@ -107,7 +110,7 @@ def _apply(bands, x: np.ndarray) -> np.ndarray:
             den[..., a:b] += w * v[..., a + o:b + o]
     den = np.broadcast_to(den, x.shape)
     out = np.full(x.shape, np.nan)
-    np.divide(num, den, out=out, where=den > 0.0)
+    np.divide(num, den, out=out, where=(den > 0.0) & valid)
     return out
 
 
@@ -130,12 +133,12 @@ def gaussian_filter_series(t, x, tau, axis: int = -1) -> np.ndarray:
     -------
     numpy.ndarray
         Filtered samples at the input times, same shape as ``x``, float64, in the unit
-        of ``x``. NaN only where no valid sample lies within |t_m - t_n| < 3 tau.
+        of ``x``. NaN exactly where the input sample is NaN.
 
     Notes
     -----
-    The sums of eq. (8) run over the samples present in the window, so at the ends of
-    the record (and next to NaN gaps) the window is one-sided and renormalised.
+    The sums of eq. (8) run over the valid samples present in the window, so at the ends
+    of the record (and next to NaN gaps) the window is one-sided and renormalised.
     Work is O(N K) with K the largest number of samples in a 6 tau window.
     """
     t = _check_time(t)

@@ -101,14 +101,15 @@ def _connected_extent(coord, lo, bin_width, max_gap_bins):
     return float(coord[b <= last].max())
 
 
-def surge_front(x, y, dx, h, x_left=0.0, y_bed=0.0):
+def surge_front(x, y, dx, h, x_left=0.0, y_bed=0.0, x_right=None):
     """Surge-front position [m] from the upstream wall: the leading edge (+dx/2) of the main fluid
     body on the bed, i.e. of the particles within 2h of the bed whose x-bins (width dx) connect to
-    the upstream wall without a gap wider than 2h (detached droplets ahead are ignored)."""
+    the upstream wall without a gap wider than 2h (detached droplets ahead are ignored); at most
+    the downstream wall face ``x_right`` once the front has reached it."""
     band = y < y_bed + 2.0 * h
     gap = max(int(math.ceil(2.0 * h / dx)), 1)
     xe = _connected_extent(x[band], x_left, dx, gap)
-    return xe + 0.5 * dx - x_left
+    return xe + 0.5 * dx - x_left if x_right is None else min(xe + 0.5 * dx, x_right) - x_left
 
 
 def column_height(x, y, dx, h, x_left=0.0, y_bed=0.0):

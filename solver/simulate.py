@@ -144,7 +144,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         series.n_sensor.append(n_pt.copy())
         series.p_wall.append(sensors.apply_threshold(p_arr, n_arr, nmax_arr, so.sensor_min_fraction))
         series.n_wall.append(n_arr.copy())
-        series.front_x.append(sensors.surge_front(x, y, parts.dx, h))
+        series.front_x.append(sensors.surge_front(x, y, parts.dx, h, x_right=parts.x_wall))
         series.column_height_left.append(sensors.column_height(x, y, parts.dx, h))
         dev = np.max(np.abs(rho / rho0 - 1.0))
         if not (dev <= nu.max_density_deviation):

@@ -124,6 +124,9 @@ def sweepable(p) -> bool:
     return not p.kind.startswith("list")
 
 
+#: Defaults of the validation lists (config key ``validation``): the paper's dx = 3 mm and two
+#: coarser ones, one tau.
+VALIDATION_DEFAULTS = {"dx": [0.012, 0.006, 0.003], "tau": [0.002]}
 #: Defaults of the required sweep lists (the default study, config/config.yaml).
 SWEEP_DEFAULTS = {"dx": [0.012, 0.0085], "wall_distance": [0.6, 0.8, 1.01, 1.3, 1.6],
                   "tau": [0.001, 0.002, 0.004]}
@@ -221,6 +224,7 @@ def config_schema(parameters: Mapping | None = None) -> dict:
                                   "unit": "1", "description": "upper end of the colour scale of the "
                                   "P(Y, T) maps; null: the largest filtered P_wall of the runs shown"},
         })
+    validation = _validation_schema(params, case_props, obj)
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": "dambreak-sph parameter study",
@@ -240,6 +244,7 @@ def config_schema(parameters: Mapping | None = None) -> dict:
             "t_end_rule": {**t_end_rule, "default": {}},
             "metrics": {**metrics, "default": {}},
             "figures": {**figures, "default": {}},
+            "validation": {**validation, "default": {}},
             "numba_cache_dir": {"type": ["string", "null"], "minLength": 1, "default": None, "unit": "-",
                                 "description": "NUMBA_CACHE_DIR of the warmup and simulation jobs "
                                                "(relative to the working directory); null: the "
@@ -248,6 +253,37 @@ def config_schema(parameters: Mapping | None = None) -> dict:
                                                "warmup rule"},
         },
     }
+
+
+def _validation_schema(params: Mapping, case_props: Mapping, obj) -> dict:
+    """The ``validation`` part of the schema (target ``snakemake validation``)."""
+    dx_item = {k: v for k, v in param_schema(params["dx"]).items() if k not in ("description", "unit", "default")}
+    tau_item = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1.0}
+    return obj(
+        "validation against Lobovsky et al. (2014) (target `snakemake validation`, not part of the "
+        "default target): the Lobovsky case (column 0.6 x 0.3 m, wall at 1.01 m, T_end = 8, the "
+        "paper's snapshot times) at each validation.dx, filtered at each validation.tau, compared "
+        "with the experiment; a study run with the same case is reused",
+        {
+            "dx": {"type": "array", "minItems": 1, "uniqueItems": True, "items": dx_item,
+                   "default": VALIDATION_DEFAULTS["dx"], "unit": "m",
+                   "description": "initial particle spacings of the validation runs (the paper's "
+                                  "resolution is 0.003 m, 20 000 fluid particles)"},
+            "tau": {"type": "array", "minItems": 1, "uniqueItems": True, "items": tau_item,
+                    "default": VALIDATION_DEFAULTS["tau"], "unit": "s",
+                    "description": "filter periods tau of eq. (8) of the validation; every run is "
+                                   "filtered at all of them (one file), Fig. 3 shows them all"},
+            "figure_tau": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "default": None,
+                           "unit": "s",
+                           "description": "tau of Figs. 2 and 4 and of the per-dx validation table; "
+                                          "must be one of validation.tau; null: the first of "
+                                          "validation.tau"},
+            "case": {**obj("case keys of the validation runs by leaf name: they override the study's "
+                           "base case `case` and the Lobovsky case (column_length 0.6, column_height "
+                           "0.3, wall_distance 1.01 m, t_end 8, snapshot_T 2.48 ... 6.5); keep the "
+                           "geometry for a meaningful comparison", copy.deepcopy(dict(case_props))),
+                     "default": {}},
+        })
 
 
 def schema_yaml(parameters: Mapping | None = None) -> str:
@@ -1009,3 +1045,257 @@ def open_dataset(path, variables: Sequence[str] | None = None) -> xr.Dataset:
     """Open a netCDF file into memory (only ``variables`` and the coordinates, if given)."""
     with xr.open_dataset(path, engine=ENGINE) as ds:
         return (ds[list(variables)] if variables is not None else ds).load()
+
+
+# ---------------------------------------------------------------------------------------------
+# validation against Lobovsky et al. (2014) (target `snakemake validation`,
+# workflow/rules/validation.smk)
+# ---------------------------------------------------------------------------------------------
+#: The Lobovsky et al. (2014) case of the validation runs (equal to the solver defaults): column
+#: 0.6 x 0.3 m, wall 1.01 m from the column, T_end = 8 (the experiment's record ends at
+#: T = 7.15) and the paper's snapshot times (Figs. 5-9). It overrides the study's base case
+#: ``case``; ``validation.case`` overrides it.
+LOBOVSKY_CASE = {"column_length": 0.6, "column_height": 0.3, "wall_distance": 1.01, "t_end": 8.0,
+                 "snapshot_T": [2.48, 2.8, 4.6, 5.75, 6.5]}
+#: Folder of the validation outputs.
+VALIDATION_DIR = "results/validation"
+
+
+@dataclass
+class Validation:
+    """The validation runs: dx id -> flat resolved case, and where each run file comes from.
+
+    The case of each run is ``{**config.case, **LOBOVSKY_CASE, **config.validation.case,
+    "dx": dx}``. When the study (``study``) has a run with exactly this resolved case (e.g. the
+    default study's ``dx~0.012/wall_distance~1.01``), the validation reads that run file
+    (``results/runs/<run>/run.nc``) instead of simulating again; otherwise it simulates into
+    ``results/validation/runs/dx~<dx>/run.nc`` (rule validation_simulate).
+    """
+
+    taus: list[float]
+    figure_tau: float
+    cases: dict[str, dict] = field(default_factory=dict)        # dx id -> flat resolved case
+    study_runs: dict[str, str | None] = field(default_factory=dict)  # dx id -> reused study run id
+
+    @classmethod
+    def from_config(cls, config: Mapping, study: "Study | None" = None, check_cases: bool = True) -> "Validation":
+        cfg = dict(config.get("validation") or {})
+        dxs = [float(v) for v in cfg.get("dx", VALIDATION_DEFAULTS["dx"])]
+        taus = [float(t) for t in cfg.get("tau", VALIDATION_DEFAULTS["tau"])]
+        ftau = cfg.get("figure_tau")
+        if ftau is None:
+            ftau = taus[0]
+        elif not any(math.isclose(float(ftau), t, rel_tol=1e-9) for t in taus):
+            raise StudyConfigError(f"config key 'validation.figure_tau' = {ftau} must be one of "
+                                   f"validation.tau {taus}")
+        out = cls(taus=taus, figure_tau=float(ftau))
+        base = {**dict(config.get("case") or {}), **copy.deepcopy(LOBOVSKY_CASE), **dict(cfg.get("case") or {})}
+        for dx in dxs:
+            vid = format_value(dx)
+            if vid in out.cases:
+                raise StudyConfigError(f"config key 'validation.dx' names dx~{vid} twice")
+            case = {**base, "dx": dx}
+            if check_cases:
+                case = resolve_case(case, where=f"validation dx~{vid}")
+            out.cases[vid] = case
+            out.study_runs[vid] = _matching_study_run(case, study) if check_cases else None
+        return out
+
+    @property
+    def dx_ids(self) -> list[str]:
+        return list(self.cases)
+
+    def dx_value(self, vid: str) -> float:
+        return float(self.cases[vid]["dx"])
+
+    @property
+    def tau_ids(self) -> list[str]:
+        return [format_value(t) for t in self.taus]
+
+    @property
+    def own_ids(self) -> list[str]:
+        """dx ids simulated by the validation itself (no study run with the same case)."""
+        return [v for v in self.cases if self.study_runs[v] is None]
+
+    def run_file(self, vid: str) -> str:
+        rid = self.study_runs[vid]
+        return f"results/runs/{rid}/run.nc" if rid is not None else f"{VALIDATION_DIR}/runs/dx~{vid}/run.nc"
+
+    def nested_case(self, vid: str) -> dict:
+        return nested_case(self.cases[vid])
+
+    def snapshot_T(self) -> list[float]:
+        """The snapshot times T of every validation run (the solver keeps those <= t_end, sorted);
+        the same for all dx (only dx differs between the runs)."""
+        times = []
+        for case in self.cases.values():
+            t = sorted(float(v) for v in case.get("snapshot_T", LOBOVSKY_CASE["snapshot_T"])
+                       if float(v) <= float(case.get("t_end", 8.0)))
+            if times and t != times:
+                raise StudyConfigError("the validation runs must share snapshot_T and t_end")
+            times = t
+        return times
+
+    def snapshot_names(self) -> list[str]:
+        """File names of the snapshot figures (paper Figs. 5-9): snapshot_<i>_T<T>.png."""
+        return [f"snapshot_{i}_T{format_value(t)}.png" for i, t in enumerate(self.snapshot_T())]
+
+
+def _matching_study_run(case: Mapping, study: "Study | None") -> str | None:
+    """The study's run id with exactly this resolved flat case, else None."""
+    if study is None:
+        return None
+    try:
+        rid = run_id(case, study.run_dims)
+    except KeyError:
+        return None
+    return rid if rid in study.runs and study.runs[rid] == dict(case) else None
+
+
+#: Variables of a :func:`solver.validation.validate` table in the summary and the CSV, in order.
+#: (source, sensor) variables get the columns ``<name>_sim`` and ``<name>_exp``.
+VALIDATION_SUMMARY_VARIABLES = (
+    "impact_T", "first_peak_P", "first_peak_T", "max_P", "max_T", "second_rise_T", "plateau_P",
+    "second_max_P", "second_max_T", "rms_difference", "impact_T_difference", "first_peak_rel_error",
+    "max_P_rel_error", "max_P_in_band", "table2_median", "table2_p2_5", "table2_p97_5")
+#: Per-run facts (run-file attributes) in the summary, over dx.
+VALIDATION_RUN_FACTS = {
+    "dx_eff": ("m", "particle spacing actually used (H/dx an integer)"),
+    "n_fluid": ("1", "number of fluid particles"),
+    "t_end": ("1", "end time of the run T_end (non-dimensional)"),
+    "wall_time_s": ("s", "wall-clock time of the simulation (time-stepping loop)"),
+    "mach_max": ("1", "largest Mach number |v|/c0 seen"),
+}
+
+
+def validation_summary(tables: Sequence[xr.Dataset], dx: Sequence[float],
+                       run_attrs: Sequence[Mapping] | None = None) -> xr.Dataset:
+    """Resolution sensitivity of the validation: one :func:`solver.validation.validate` table per
+    (dx, tau) -> one Dataset over ``dx`` (ascending), ``tau`` (ascending), ``source`` (sim, exp)
+    and ``sensor``.
+
+    ``tables[k]`` belongs to ``dx[k]`` (its tau is the table's ``tau`` attribute);
+    ``run_attrs[k]`` (optional) are the run file's attributes (the filtered file's ``attrs``), from
+    which :data:`VALIDATION_RUN_FACTS` are taken (over ``dx``). Each (dx, tau) must appear once.
+    The experiment's values (source = exp) and the Table-2 statistics repeat over dx and tau.
+    """
+    if not tables:
+        raise ValueError("no validation tables to summarise")
+    if len(dx) != len(tables) or (run_attrs is not None and len(run_attrs) != len(tables)):
+        raise ValueError("tables, dx (and run_attrs) must have the same length")
+    taus = [float(t.attrs["tau"]) for t in tables]
+    dxs = np.unique(np.asarray(dx, dtype=float))
+    tau_values = np.unique(np.asarray(taus, dtype=float))
+    first = tables[0]
+    sensors = [str(s) for s in first["sensor"].values]
+    sources = [str(s) for s in first["source"].values]
+    names = [n for n in VALIDATION_SUMMARY_VARIABLES if n in first.data_vars]
+    arrays = {}
+    for n in names:
+        dims = first[n].dims
+        shape = [dxs.size, tau_values.size, *(first.sizes[d] for d in dims)]
+        arrays[n] = np.full(shape, np.nan)
+    seen = np.zeros((dxs.size, tau_values.size), dtype=bool)
+    for t, d, tau in zip(tables, dx, taus):
+        i, j = int(np.searchsorted(dxs, float(d))), int(np.searchsorted(tau_values, tau))
+        if seen[i, j]:
+            raise ValueError(f"two validation tables for dx = {float(d):g} m, tau = {tau:g} s")
+        seen[i, j] = True
+        if [str(s) for s in t["sensor"].values] != sensors:
+            raise ValueError("all validation tables must have the same sensors")
+        for n in names:
+            arrays[n][i, j] = np.asarray(t[n].transpose(*first[n].dims).values, dtype=float)
+    coords = {
+        "dx": ("dx", dxs, COORD_ATTRS["dx"]),
+        "tau": ("tau", tau_values, COORD_ATTRS["tau"]),
+        "source": ("source", sources, dict(first["source"].attrs)),
+        "sensor": ("sensor", sensors, COORD_ATTRS["sensor"]),
+    }
+    if "Y" in first.coords:
+        coords["Y"] = ("sensor", np.asarray(first["Y"].values, dtype=float), dict(first["Y"].attrs))
+    out = xr.Dataset(coords=coords)
+    for n in names:
+        attrs = dict(first[n].attrs)
+        if n == "max_P_in_band":  # float: 1 yes, 0 no, NaN where no table
+            attrs["comment"] = "1: within the band, 0: outside, NaN: no table for this (dx, tau)"
+        out[n] = (["dx", "tau", *first[n].dims], arrays[n], attrs)
+    tau_T = np.full(tau_values.size, np.nan)
+    for t, tau in zip(tables, taus):
+        tau_T[int(np.searchsorted(tau_values, tau))] = float(t.attrs.get("tau_T", np.nan))
+    out = out.assign_coords(tau_T=("tau", tau_T, {"units": "1", "long_name": "non-dimensional filter "
+                                                                              "period tau sqrt(g/H)"}))
+    if run_attrs is not None:
+        for n, (units, long_name) in VALIDATION_RUN_FACTS.items():
+            vals = np.full(dxs.size, np.nan)
+            for a, d in zip(run_attrs, dx):
+                try:
+                    vals[int(np.searchsorted(dxs, float(d)))] = float(a.get(n, np.nan))
+                except (TypeError, ValueError):
+                    pass
+            out[n] = ("dx", vals, {"units": units, "long_name": long_name})
+    out.attrs = {
+        "Conventions": "CF-1.8",
+        "title": "dambreak-sph validation against Lobovsky et al. (2014): sensitivity to the resolution",
+        "experiment": str(first.attrs.get("experiment", "")),
+        "comment": "metrics of solver.validation.validate per (dx, tau); source = exp repeats the "
+                   "experiment's values (single run 'peak event 5'; Table 2: 100 runs) for every (dx, tau); "
+                   "non-dimensional T = t sqrt(g/H), P = p/(rho0 g H)",
+    }
+    for k in ("impact_threshold", "first_peak_window", "rise_rel_margin", "rise_min_margin", "T_end_common"):
+        if k in first.attrs:
+            out.attrs[k] = first.attrs[k]
+    for k in ("plateau", "rms_window"):
+        if k in first.attrs:
+            out.attrs[k] = np.asarray(first.attrs[k], dtype=float)
+    warnings = [f"dx = {float(d):g} m, tau = {tau:g} s: {t.attrs['warnings']}"
+                for t, d, tau in zip(tables, dx, taus) if t.attrs.get("warnings")]
+    out.attrs["warnings"] = "; ".join(warnings)
+    return out
+
+
+def validation_summary_csv(summary: xr.Dataset, path) -> Path:
+    """Write a :func:`validation_summary` as CSV: one row per dx x tau x sensor (dx descending,
+    coarse to fine), columns ``dx``, ``tau``, ``tau_T``, ``sensor``, ``Y``, the run facts, then
+    every (source, sensor) variable as ``<name>_sim``, ``<name>_exp`` and every per-sensor
+    variable. Floats with 6 significant digits, ``max_P_in_band_*`` as 0/1. Written atomically."""
+    import csv
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    header = ["dx", "tau", "tau_T", "sensor", "Y"]
+    facts = [n for n in VALIDATION_RUN_FACTS if n in summary]
+    header += facts
+    cols = []
+    for n in VALIDATION_SUMMARY_VARIABLES:
+        if n not in summary:
+            continue
+        if "source" in summary[n].dims:
+            cols += [(n, str(s)) for s in summary["source"].values]
+        else:
+            cols.append((n, None))
+    header += [f"{n}_{s}" if s else n for n, s in cols]
+
+    def cell(v, integer=False):
+        v = float(v)
+        if math.isnan(v):
+            return "nan"
+        return str(int(round(v))) if integer else f"{v:.6g}"
+
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for dx in summary["dx"].values[::-1]:
+            for tau in summary["tau"].values:
+                row_ds = summary.sel(dx=dx, tau=tau)
+                for s in summary["sensor"].values:
+                    r = row_ds.sel(sensor=s)
+                    row = [cell(dx), cell(tau), cell(r["tau_T"]), str(s),
+                           cell(r["Y"]) if "Y" in r.coords else "nan"]
+                    row += [cell(r[n]) for n in facts]
+                    for n, src in cols:
+                        v = r[n].sel(source=src) if src else r[n]
+                        row.append(cell(v, integer=n == "max_P_in_band"))
+                    w.writerow(row)
+    os.replace(tmp, path)
+    return path

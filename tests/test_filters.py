@@ -22,7 +22,7 @@ def brute_force(t, x, tau):
     num = w @ np.where(valid, x, 0.0)
     den = w @ valid.astype(float)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, num / den, np.nan)
+        return np.where((den > 0) & valid, num / den, np.nan)
 
 
 def fitted_amplitude(t, y, f):
@@ -97,12 +97,15 @@ def test_nan_skipped_not_propagated():
     gap = (t > 0.04) & (t < 0.06)  # a 20 tau dry gap
     x[gap] = np.nan
     y = gaussian_filter_series(t, x, tau)
-    valid_near = np.array([np.any(np.isfinite(x[np.abs(t - tm) < 3 * tau])) for tm in t])
-    np.testing.assert_allclose(y[valid_near], 1.5, rtol=1e-13)
-    assert np.all(np.isnan(y[~valid_near]))
-    # the gap's interior (farther than 3 tau from any valid sample) is NaN, its rim is not
-    assert np.isnan(y[np.argmin(np.abs(t - 0.05))])
-    assert np.isfinite(y[np.argmin(np.abs(t - 0.0405))])
+    valid = np.isfinite(x)
+    # valid samples keep the constant exactly, whatever NaN lies in their window
+    np.testing.assert_allclose(y[valid], 1.5, rtol=1e-13)
+    # an invalid reading stays invalid: the filter does not fill the gap or its rim
+    assert np.all(np.isnan(y[~valid]))
+    assert np.isnan(y[np.argmin(np.abs(t - 0.0405))])
+    # the first valid sample after the gap is a one-sided renormalised average of valid samples
+    k = np.flatnonzero(valid & (t > 0.06))[0]
+    assert np.isfinite(y[k])
 
 
 def test_all_nan_gives_nan():

@@ -432,3 +432,132 @@ def test_source_hash_excludes_postprocessing():
     assert core == S.source_hash(exclude=S.POSTPROCESSING_MODULES)
     assert core != S.source_hash()
     assert S.source_hash(["figures.py"]) != S.source_hash(["study.py"])
+
+
+# ---------------------------------------------------------------------------------------------
+# validation against Lobovsky et al. (2014): runs, reuse of study runs, the summary
+# ---------------------------------------------------------------------------------------------
+def _vconfig(validation=None, case=None, **sweep):
+    cfg = {"case": case or {}, "sweep": {"dx": [0.012, 0.0085], "wall_distance": [0.8, 1.01], "tau": [0.002]},
+           "validation": validation or {}}
+    cfg["sweep"].update(sweep)
+    return S.check_config(cfg, S.config_schema())
+
+
+def test_validation_defaults_and_reuse_of_study_runs():
+    cfg = _vconfig()
+    assert cfg["validation"]["dx"] == [0.012, 0.006, 0.003] and cfg["validation"]["tau"] == [0.002]
+    assert cfg["validation"]["case"] == {}  # never filled with solver defaults
+    st = S.Study.from_config(cfg)
+    v = S.Validation.from_config(cfg, st)
+    assert v.dx_ids == ["0.012", "0.006", "0.003"] and v.figure_tau == 0.002
+    # the study's dx~0.012/wall_distance~1.01 run is the Lobovsky case: reused, not simulated again
+    assert v.study_runs["0.012"] == "dx~0.012/wall_distance~1.01"
+    assert v.run_file("0.012") == "results/runs/dx~0.012/wall_distance~1.01/run.nc"
+    assert v.own_ids == ["0.006", "0.003"]
+    assert v.run_file("0.003") == "results/validation/runs/dx~0.003/run.nc"
+    case = v.cases["0.003"]
+    assert (case["column_length"], case["column_height"], case["wall_distance"], case["t_end"]) == (0.6, 0.3, 1.01, 8.0)
+    assert v.snapshot_T() == [2.48, 2.8, 4.6, 5.75, 6.5]  # the paper's Figs. 5-9, kept in the run file
+    assert v.snapshot_names()[0] == "snapshot_0_T2.48.png" and len(v.snapshot_names()) == 5
+    assert v.nested_case("0.003")["geometry"]["dx"] == 0.003
+
+
+def test_validation_case_layers():
+    # the study's base case (numerics) is inherited, the Lobovsky geometry and t_end are forced,
+    # validation.case overrides both
+    cfg = _vconfig(case={"alpha": 0.05, "t_end": 3.0, "wall_distance": 2.0},
+                   validation={"dx": [0.012], "case": {"t_end": 3.5, "snapshot_T": [2.48, 2.8, 4.6]}})
+    v = S.Validation.from_config(cfg, S.Study.from_config(cfg))
+    case = v.cases["0.012"]
+    assert case["alpha"] == 0.05 and case["wall_distance"] == 1.01 and case["t_end"] == 3.5
+    assert v.snapshot_T() == [2.48, 2.8]  # T <= t_end only, like the solver
+    assert v.own_ids == ["0.012"]  # the study's run has another case (t_end 3, snapshots)
+
+
+def test_validation_reuse_with_other_swept_key():
+    cfg = _vconfig(case={"alpha": 0.05}, alpha=[0.02, 0.05], validation={"dx": [0.0085]})
+    v = S.Validation.from_config(cfg, S.Study.from_config(cfg))
+    assert v.study_runs["0.0085"] == "dx~0.0085/wall_distance~1.01/alpha~0.05"
+    cfg = _vconfig(case={"alpha": 0.03}, alpha=[0.02, 0.05], validation={"dx": [0.0085]})
+    assert S.Validation.from_config(cfg, S.Study.from_config(cfg)).own_ids == ["0.0085"]
+
+
+@pytest.mark.parametrize("validation, needle", [
+    ({"tau": [0.002], "figure_tau": 0.004}, "validation.figure_tau"),
+    ({"dx": [0.05]}, "validation dx~0.05"),
+])
+def test_validation_config_errors(validation, needle):
+    cfg = _vconfig(validation=validation)
+    with pytest.raises(S.StudyConfigError, match=needle.replace(".", r"\.")):
+        S.Validation.from_config(cfg, S.Study.from_config(cfg))
+
+
+def test_validation_schema_errors():
+    with pytest.raises(S.StudyConfigError, match=r"validation\.dxx"):
+        _vconfig(validation={"dxx": [0.01]})
+    with pytest.raises(S.StudyConfigError, match=r"validation\.case\.alpah.*did you mean 'alpha'"):
+        _vconfig(validation={"case": {"alpah": 0.1}})
+    with pytest.raises(S.StudyConfigError, match=r"validation\.tau\[0\]"):
+        _vconfig(validation={"tau": ["1e-3"]})
+
+
+def _validation_tables():
+    from solver import validation
+
+    tables, dxs, attrs = [], [], []
+    for dx, amp in ((0.03, 1.0), (0.015, 1.3)):
+        for tau in (0.002, 0.004):
+            ds, _ = synthetic_filtered(tau=tau, dx=dx, t_end=8.0, dt=2e-3)
+            ds["P"] = ds["P"] * amp
+            tables.append(validation.validate(ds, tau=tau))
+            dxs.append(dx)
+            attrs.append({**ds.attrs, "dx_eff": dx})
+    return tables, dxs, attrs
+
+
+def test_validation_summary_and_csv(tmp_path):
+    import csv
+
+    tables, dxs, attrs = _validation_tables()
+    s = S.validation_summary(tables, dxs, attrs)
+    assert list(s["dx"].values) == [0.015, 0.03] and list(s["tau"].values) == [0.002, 0.004]
+    assert s["max_P"].dims == ("dx", "tau", "source", "sensor")
+    assert s["rms_difference"].dims == ("dx", "tau", "sensor")
+    ref = tables[3]  # dx 0.015, tau 0.004
+    for name in ("impact_T", "first_peak_P", "max_P", "second_rise_T", "max_P_rel_error", "max_P_in_band"):
+        np.testing.assert_array_equal(s[name].sel(dx=0.015, tau=0.004).values, ref[name].values.astype(float))
+    np.testing.assert_allclose(s["rms_difference"].sel(dx=0.015, tau=0.004), ref["rms_difference"])
+    # the experiment's values repeat; the simulation's scale with the amplitude
+    np.testing.assert_array_equal(s["max_P"].sel(source="exp", dx=0.03), s["max_P"].sel(source="exp", dx=0.015))
+    np.testing.assert_allclose(s["max_P"].sel(source="sim", dx=0.015), 1.3 * s["max_P"].sel(source="sim", dx=0.03))
+    assert float(s["n_fluid"].sel(dx=0.03)) == 200 and s["wall_time_s"].attrs["units"] == "s"
+    assert np.isfinite(s["tau_T"].values).all() and s.attrs["Conventions"].startswith("CF")
+    for var in s.data_vars.values():
+        assert "units" in var.attrs and "long_name" in var.attrs
+
+    path = S.validation_summary_csv(s, tmp_path / "v" / "summary.csv")
+    rows = list(csv.DictReader(open(path)))
+    assert len(rows) == 2 * 2 * 4  # dx x tau x sensor
+    assert rows[0]["dx"] == "0.03" and rows[0]["tau"] == "0.002" and rows[0]["sensor"] == "P1"
+    for col in ("impact_T_sim", "impact_T_exp", "first_peak_P_sim", "max_P_sim", "max_P_exp", "second_rise_T_sim",
+                "rms_difference", "max_P_rel_error_sim", "max_P_in_band_sim", "max_P_in_band_exp", "table2_median",
+                "n_fluid", "wall_time_s"):
+        assert col in rows[0], col
+    assert {r["max_P_in_band_sim"] for r in rows} <= {"0", "1"}
+    row = next(r for r in rows if r["dx"] == "0.015" and r["tau"] == "0.004" and r["sensor"] == "P2")
+    assert float(row["max_P_sim"]) == pytest.approx(float(ref["max_P"].sel(source="sim", sensor="P2")), rel=1e-5)
+    S.write_dataset(s, tmp_path / "summary.nc")  # netCDF-writable (booleans as 0/1 floats)
+    back = xr.open_dataset(tmp_path / "summary.nc", engine="netcdf4")
+    assert back["max_P_in_band"].dims == ("dx", "tau", "source", "sensor")
+    back.close()
+
+
+def test_validation_summary_rejects_duplicates_and_mismatch():
+    tables, dxs, attrs = _validation_tables()
+    with pytest.raises(ValueError, match="two validation tables"):
+        S.validation_summary(tables + tables[:1], dxs + dxs[:1])
+    with pytest.raises(ValueError, match="same length"):
+        S.validation_summary(tables, dxs[:-1])
+    with pytest.raises(ValueError, match="no validation tables"):
+        S.validation_summary([], [])

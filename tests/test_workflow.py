@@ -296,3 +296,97 @@ def test_end_to_end_tiny(wf):
         assert (wf / "logs" / "simulate" / f"{rid}.log").exists()
     assert list((wf / "results" / ".warmup").glob("solver-*.done"))  # kernels compiled once, first
     print(f"tiny end-to-end run: {elapsed:.1f} s")
+
+
+# ---------------------------------------------------------------------------------------------
+# validation against Lobovsky et al. (2014): target `validation`, not part of rule all
+# ---------------------------------------------------------------------------------------------
+def test_dry_run_validation_default(wf):
+    r = snakemake(wf, "-n", "--cores", "2", "validation")
+    assert r.returncode == 0, r.stderr + r.stdout
+    c = _job_counts(r.stdout)
+    # dx 0.012 reuses the study's run at 1.01 m (same case); 0.006 and 0.003 are simulated
+    assert c["simulate"] == 1 and c["validation_simulate"] == 2
+    assert c["validation_filter"] == c["validation_figures"] == 3
+    assert c["validation_summary"] == c["validation_summary_figure"] == c["validation"] == 1
+    assert "filter" not in c and "metrics" not in c and "aggregate" not in c
+    assert "results/runs/dx~0.012/wall_distance~1.01/run.nc" in r.stdout
+    assert "results/validation/runs/dx~0.003/run.nc" in r.stdout
+    for name in ("fig2_sensor_pressure.png", "fig3_force.png", "fig4_wall_pressure.png", "validation.csv",
+                 "snapshot_0_T2.48.png", "snapshot_4_T6.5.png"):
+        assert f"results/validation/dx~0.003/{name}" in r.stdout, name
+    assert "results/validation/summary.csv" in r.stdout and "results/validation/resolution_sensitivity.png" in r.stdout
+    # the default target does not include the validation
+    r = snakemake(wf, "-n", "--cores", "2")
+    assert r.returncode == 0
+    assert not any(k.startswith("validation") for k in _job_counts(r.stdout))
+
+
+def test_dry_run_validation_test_and_paper_config(wf):
+    r = snakemake(wf, "-n", "--cores", "2", "validation", "--configfile", ".test/config.yaml")
+    assert r.returncode == 0, r.stderr + r.stdout
+    c = _job_counts(r.stdout)
+    assert c["validation_simulate"] == 2 and "simulate" not in c and c["validation_figures"] == 2
+    assert "results/validation/dx~0.025/snapshot_1_T2.8.png" in r.stdout
+    r = snakemake(wf, "-n", "--cores", "2", "validation", "--configfile", "config/paper.yaml")
+    assert r.returncode == 0, r.stderr + r.stdout
+    c = _job_counts(r.stdout)
+    assert c["simulate"] == 3 and "validation_simulate" not in c  # the paper study's runs at 1.01 m
+    assert "results/runs/dx~0.003/wall_distance~1.01/run.nc" in r.stdout
+
+
+@pytest.mark.parametrize("text, needles", [
+    ("validation:\n  tau: [0.002]\n  figure_tau: 0.004\n", ["validation.figure_tau", "must be one of"]),
+    ("validation:\n  dx: [0.05]\n", ["validation dx~0.05", "too coarse"]),
+    ("validation:\n  case:\n    dxx: 0.01\n", ["validation.case.dxx", "did you mean 'dx'"]),
+])
+def test_bad_validation_config_fails_at_parse_time(wf, text, needles):
+    (wf / "bad.yaml").write_text(text)
+    r = snakemake(wf, "-n", "--cores", "1", "validation", "--configfile", "bad.yaml")
+    assert r.returncode != 0
+    out = r.stderr + r.stdout
+    for needle in needles:
+        assert needle in out, out
+    assert "Job stats" not in out
+
+
+@pytest.mark.workflow
+def test_validation_end_to_end_tiny(wf):
+    """`snakemake validation` with the real solver on .test/config.yaml (dx 0.03/0.025 m to T = 3.5,
+    ~15 s), then the report."""
+    t0 = time.perf_counter()
+    r = snakemake(wf, "--cores", "2", "validation", "--configfile", ".test/config.yaml", timeout=600)
+    elapsed = time.perf_counter() - t0
+    assert r.returncode == 0, r.stderr[-6000:]
+    out = wf / "results" / "validation"
+    for dx in ("0.03", "0.025"):
+        for name in ("fig2_sensor_pressure.png", "fig3_force.png", "fig4_wall_pressure.png", "snapshot_0_T2.48.png",
+                     "snapshot_1_T2.8.png"):
+            assert (out / f"dx~{dx}" / name).stat().st_size > 1000, name
+        assert (out / "runs" / f"dx~{dx}" / "benchmark.tsv").exists()
+        assert (wf / "logs" / "validation" / "simulate" / f"dx~{dx}.log").exists()
+        run = xr.open_dataset(out / "runs" / f"dx~{dx}" / "run.nc", engine="netcdf4")
+        try:
+            np.testing.assert_allclose(run["T_snapshot"].values, [2.48, 2.8])
+            assert run.attrs["wall_distance"] == 1.01 and run.attrs["column_length"] == 0.6
+        finally:
+            run.close()
+    summary = xr.open_dataset(out / "summary.nc", engine="netcdf4")
+    try:
+        assert summary.sizes["dx"] == 2 and summary.sizes["tau"] == 1 and summary.sizes["sensor"] == 4
+        imp = summary["impact_T"].sel(source="sim").values
+        assert np.isfinite(imp).all() and (imp > 2.0).all() and (imp < 3.5).all()
+        assert np.isfinite(summary["first_peak_P"].sel(source="sim").values).all()
+        assert np.isfinite(summary["rms_difference"].values).all()
+    finally:
+        summary.close()
+    lines = (out / "summary.csv").read_text().splitlines()
+    assert len(lines) == 1 + 2 * 4 and lines[0].startswith("dx,tau,tau_T,sensor,Y")
+    assert (out / "resolution_sensitivity.png").stat().st_size > 1000
+    assert "first_peak_P" in (out / "dx~0.03" / "validation.csv").read_text()
+
+    rep = snakemake(wf, "validation", "--configfile", ".test/config.yaml", "--report", "results/report.html")
+    assert rep.returncode == 0, rep.stderr[-3000:]
+    html = (wf / "results" / "report.html").read_text(errors="replace")
+    assert "resolution_sensitivity.png" in html and "Fig. 2 for dx = 0.03 m" in html
+    print(f"tiny validation run: {elapsed:.1f} s")
