@@ -3,6 +3,7 @@
 #   snakemake --cores 2                            # default study (config/config.yaml)
 #   snakemake --cores 2 --configfile config/paper.yaml
 #   snakemake --report results/report.html         # offline HTML report with the figures
+#   snakemake --cores 2 validation                 # Lobovsky et al. (2014) validation (not in all)
 #
 # Config keys, the t_end rule and the rerun rule: config/README.md.
 from pathlib import Path
@@ -33,6 +34,7 @@ include: "workflow/rules/filter.smk"
 include: "workflow/rules/metrics.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/validation.smk"  # target `validation`, not in rule all
 
 
 rule all:

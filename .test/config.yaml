@@ -11,3 +11,12 @@ sweep:
 
 figures:
   dpi: 60
+
+# `snakemake --cores 2 validation --configfile .test/config.yaml`: two coarse validation runs to
+# T = 3.5 (the first impact only; own runs: their snapshot_T differs from the study's).
+validation:
+  dx: [0.03, 0.025]
+  tau: [0.002]
+  case:
+    t_end: 3.5
+    snapshot_T: [2.48, 2.8]

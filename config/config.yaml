@@ -31,4 +31,14 @@ figures:
   dpi: 120
   pressure_map_vmax: null  # 1, null: largest value shown
 
+# Validation against Lobovsky et al. (2014): `snakemake --cores 2 validation` (not part of the
+# default target; dx = 3 mm to T = 8 takes ~10 min on 1 core). The Lobovsky case (column
+# 0.6 x 0.3 m, wall at 1.01 m, t_end 8, snapshots at T = 2.48 ... 6.5) per dx; a study run with the
+# same case (here dx~0.012/wall_distance~1.01) is reused.
+validation:
+  dx: [0.012, 0.006, 0.003]   # m, 0.003: the paper's resolution
+  tau: [0.002]                # s, every run filtered at each (one file)
+  figure_tau: null            # s, tau of Figs. 2 and 4; null: the first of tau
+  case: {}                    # case keys overriding `case` and the Lobovsky case
+
 numba_cache_dir: null   # null: $NUMBA_CACHE_DIR if set, else .numba_cache

@@ -16,3 +16,9 @@ t_end_rule:
 
 figures:
   tau: 0.002
+
+# `snakemake --cores N validation --configfile config/paper.yaml`: the study's runs at 1.01 m
+# have the Lobovsky case, so the validation reuses them (no extra simulation).
+validation:
+  dx: [0.006, 0.0042, 0.003]   # m
+  tau: [0.002]                 # s

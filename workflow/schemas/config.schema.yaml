@@ -580,6 +580,251 @@ properties:
         description: 'upper end of the colour scale of the P(Y, T) maps; null: the largest filtered P_wall
           of the runs shown'
     default: {}
+  validation:
+    type: object
+    description: 'validation against Lobovsky et al. (2014) (target `snakemake validation`, not part of
+      the default target): the Lobovsky case (column 0.6 x 0.3 m, wall at 1.01 m, T_end = 8, the paper''s
+      snapshot times) at each validation.dx, filtered at each validation.tau, compared with the experiment;
+      a study run with the same case is reused'
+    unit: '-'
+    additionalProperties: false
+    properties:
+      dx:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          maximum: 1.0
+          exclusiveMinimum: 0.0
+        default:
+        - 0.012
+        - 0.006
+        - 0.003
+        unit: m
+        description: initial particle spacings of the validation runs (the paper's resolution is 0.003
+          m, 20 000 fluid particles)
+      tau:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0.0
+          maximum: 1.0
+        default:
+        - 0.002
+        unit: s
+        description: filter periods tau of eq. (8) of the validation; every run is filtered at all of
+          them (one file), Fig. 3 shows them all
+      figure_tau:
+        type:
+        - number
+        - 'null'
+        exclusiveMinimum: 0.0
+        default: null
+        unit: s
+        description: 'tau of Figs. 2 and 4 and of the per-dx validation table; must be one of validation.tau;
+          null: the first of validation.tau'
+      case:
+        type: object
+        description: 'case keys of the validation runs by leaf name: they override the study''s base case
+          `case` and the Lobovsky case (column_length 0.6, column_height 0.3, wall_distance 1.01 m, t_end
+          8, snapshot_T 2.48 ... 6.5); keep the geometry for a meaningful comparison'
+        unit: '-'
+        additionalProperties: false
+        properties:
+          column_length:
+            type: number
+            maximum: 20.0
+            exclusiveMinimum: 0.0
+            description: length of the initial water column at the upstream wall (solver key geometry.column_length)
+            unit: m
+            default: 0.6
+          column_height:
+            type: number
+            maximum: 10.0
+            exclusiveMinimum: 0.0
+            description: initial height H of the water column (reference length y0) (solver key geometry.column_height)
+            unit: m
+            default: 0.3
+          wall_distance:
+            type: number
+            minimum: 0.0
+            maximum: 50.0
+            description: horizontal distance from the column's downstream face to the downstream wall
+              (tank length = column_length + wall_distance) (solver key geometry.wall_distance)
+            unit: m
+            default: 1.01
+          tank_height:
+            type: number
+            maximum: 20.0
+            exclusiveMinimum: 0.0
+            description: height of the tank walls (open top; a particle that flies over a wall stops the
+              run); must exceed column_height (solver key geometry.tank_height)
+            unit: m
+            default: 1.5
+          dx:
+            type: number
+            maximum: 1.0
+            exclusiveMinimum: 0.0
+            description: initial particle spacing (fluid lattice and wall layers) (solver key geometry.dx)
+            unit: m
+            default: 0.003
+          rho0:
+            type: number
+            maximum: 100000.0
+            exclusiveMinimum: 0.0
+            description: reference density of water (solver key physics.rho0)
+            unit: kg m-3
+            default: 997.0
+          g:
+            type: number
+            maximum: 100.0
+            exclusiveMinimum: 0.0
+            description: gravity acceleration |g| (acts in -y) (solver key physics.g)
+            unit: m s-2
+            default: 9.81
+          gamma:
+            type: number
+            minimum: 1.0
+            maximum: 10.0
+            description: Tait equation-of-state exponent, eq. (4) (solver key physics.gamma)
+            unit: '1'
+            default: 7.0
+          c0_factor:
+            type: number
+            minimum: 3.0
+            maximum: 100.0
+            description: speed of sound c0 = c0_factor * sqrt(2 g H) (reference velocity of free fall
+              from H) (solver key physics.c0_factor)
+            unit: '1'
+            default: 10.0
+          alpha:
+            type: number
+            minimum: 0.0
+            maximum: 2.0
+            description: Monaghan artificial viscosity coefficient alpha (linear term of Pi) (solver key
+              physics.alpha)
+            unit: '1'
+            default: 0.02
+          beta:
+            type: number
+            minimum: 0.0
+            maximum: 4.0
+            description: Monaghan artificial viscosity coefficient beta (quadratic term of Pi) (solver
+              key physics.beta)
+            unit: '1'
+            default: 0.0
+          delta:
+            type: number
+            minimum: 0.0
+            maximum: 1.0
+            description: artificial mass-diffusion coefficient delta, eq. (5) (dimensionless; the paper's
+              dimensional delta equals delta * particle volume) (solver key physics.delta)
+            unit: '1'
+            default: 0.1
+          h_factor:
+            type: number
+            minimum: 0.8
+            maximum: 2.0
+            description: smoothing length h = h_factor * dx (Gaussian kernel, support 3h) (solver key
+              physics.h_factor)
+            unit: '1'
+            default: 1.0
+          t_end:
+            type: number
+            maximum: 200.0
+            exclusiveMinimum: 0.0
+            description: end time in non-dimensional T = t sqrt(g/H), eq. (10) (solver key numerics.t_end)
+            unit: '1'
+            default: 8.0
+          cfl:
+            type: number
+            maximum: 0.5
+            exclusiveMinimum: 0.0
+            description: Courant number of the acoustic/viscous and force time-step limits (solver key
+              numerics.cfl)
+            unit: '1'
+            default: 0.25
+          euler_every:
+            type: integer
+            minimum: 2
+            maximum: 1000
+            description: 'Verlet scheme: an Euler step every this many steps (solver key numerics.euler_every)'
+            unit: steps
+            default: 40
+          reinit_every:
+            type: integer
+            minimum: 0
+            maximum: 100000
+            description: Shepard density re-initialisation, eq. (6), every this many steps (0 = never)
+              (solver key numerics.reinit_every)
+            unit: steps
+            default: 20
+          max_density_deviation:
+            type: number
+            maximum: 1.0
+            exclusiveMinimum: 0.0
+            description: the run stops when any |rho/rho0 - 1| exceeds this (solver key numerics.max_density_deviation)
+            unit: '1'
+            default: 0.2
+          sensor_Y:
+            type: array
+            minItems: 1
+            items:
+              type: number
+              minimum: 0.0
+              maximum: 100.0
+            description: point sensor heights Y = y/H on the downstream wall (named P1, P2, ...) (solver
+              key sensors.sensor_Y)
+            unit: '1'
+            default:
+            - 0.01
+            - 0.05
+            - 0.1
+            - 0.267
+          sensor_offset:
+            type: number
+            minimum: 0.0
+            maximum: 1.0
+            description: sensor position measured from the downstream wall face into the fluid (0 = on
+              the face) (solver key sensors.sensor_offset)
+            unit: m
+            default: 0.0
+          sample_every:
+            type: integer
+            minimum: 1
+            maximum: 10000
+            description: a sensor reading every this many integration steps (solver key sensors.sample_every)
+            unit: steps
+            default: 5
+          sensor_min_fraction:
+            type: number
+            minimum: 0.0
+            maximum: 1.0
+            description: a reading is valid when the fluid particles in the sensor's support reach this
+              fraction of the maximal potential number (solver key sensors.sensor_min_fraction)
+            unit: '1'
+            default: 0.5
+          snapshot_T:
+            type: array
+            minItems: 1
+            items:
+              type: number
+              minimum: 0.0
+              maximum: 1000.0
+            description: non-dimensional times T of particle snapshots (the paper's Figs. 5-9); entries
+              past t_end are ignored (solver key output.snapshot_T)
+            unit: '1'
+            default:
+            - 2.48
+            - 2.8
+            - 4.6
+            - 5.75
+            - 6.5
+        default: {}
+    default: {}
   numba_cache_dir:
     type:
     - string

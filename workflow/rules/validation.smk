@@ -1,0 +1,148 @@
+# Validation against Lobovsky et al. (2014): `snakemake --cores 2 validation` (not in rule all).
+#
+# The Lobovsky case (solver defaults: column 0.6 x 0.3 m, wall at 1.01 m, T_end = 8, snapshots at
+# T = 2.48 ... 6.5) at every validation.dx -> one filtered file with every validation.tau -> the
+# paper's Figs. 2-9 and the validation table per dx -> one resolution-sensitivity summary
+# (results/validation/summary.{nc,csv}) and its figure. A study run with exactly the same case
+# (e.g. the default study's dx~0.012/wall_distance~1.01) is reused, not simulated again.
+VALIDATION = S.Validation.from_config(config, STUDY)  # validated by the solver at parse time
+VALIDATION_FIGURE_HASH = S.source_hash(["plotting.py", "validation.py"])
+VALIDATION_SUMMARY_HASH = S.source_hash(["study.py", "validation.py"])
+VDIR = S.VALIDATION_DIR
+VALIDATION_SNAPSHOTS = VALIDATION.snapshot_names()
+
+
+wildcard_constraints:
+    vdx=_alternatives(VALIDATION.dx_ids),
+
+
+localrules:
+    validation_summary,
+    validation_summary_figure,
+
+
+def _vcategory(figure):
+    return dict(category="Validation", subcategory="dx = {vdx} m", labels={"figure": figure})
+
+
+VALIDATION_OUTPUTS = [
+    *(f"{VDIR}/dx~{v}/{name}" for v in VALIDATION.dx_ids
+      for name in ("fig2_sensor_pressure.png", "fig3_force.png", "fig4_wall_pressure.png", "validation.csv",
+                   *VALIDATION_SNAPSHOTS)),
+    f"{VDIR}/summary.nc",
+    f"{VDIR}/summary.csv",
+    f"{VDIR}/resolution_sensitivity.png",
+]
+
+
+rule validation:
+    input:
+        VALIDATION_OUTPUTS,
+
+
+# Validation runs that the study does not have (same pattern as rule simulate).
+rule validation_simulate:
+    input:
+        warmup=ancient(WARMUP_FLAG),
+    output:
+        run=f"{VDIR}/runs/dx~{{vdx}}/run.nc",
+        case=f"{VDIR}/runs/dx~{{vdx}}/case.yaml",
+    params:
+        case=lambda w: VALIDATION.nested_case(w.vdx),
+        solver=SOLVER_HASH,
+        cache=NUMBA_CACHE,
+    threads: 1
+    resources:
+        runtime=lambda w, threads: S.runtime_minutes(VALIDATION.cases[w.vdx], threads),
+        mem_mb=lambda w: S.memory_mb(VALIDATION.cases[w.vdx]),
+    wildcard_constraints:
+        vdx=_alternatives(VALIDATION.own_ids),
+    log:
+        "logs/validation/simulate/dx~{vdx}.log",
+    benchmark:
+        f"{VDIR}/runs/dx~{{vdx}}/benchmark.tsv"
+    script:
+        "../scripts/simulate.py"
+
+
+# Time filter eq. (8) at every validation.tau into one file (Fig. 3 shows them all).
+rule validation_filter:
+    input:
+        run=lambda w: VALIDATION.run_file(w.vdx),
+    output:
+        f"{VDIR}/dx~{{vdx}}/filtered.nc",
+    params:
+        taus=VALIDATION.taus,
+        code=FILTER_HASH,
+    threads: 1
+    resources:
+        runtime=20,
+        mem_mb=4000,
+    log:
+        "logs/validation/filter/dx~{vdx}.log",
+    script:
+        "../scripts/validation_filter.py"
+
+
+# Paper Figs. 2-4 (at validation.figure_tau; Fig. 3 every tau), Figs. 5-9 (snapshots) and the
+# validation table of one dx.
+rule validation_figures:
+    input:
+        filtered=f"{VDIR}/dx~{{vdx}}/filtered.nc",
+        run=lambda w: VALIDATION.run_file(w.vdx),
+    output:
+        fig2=report(f"{VDIR}/dx~{{vdx}}/fig2_sensor_pressure.png", caption="../report/validation_fig2.rst",
+                    **_vcategory("Fig. 2: P1-P4 vs experiment")),
+        fig3=report(f"{VDIR}/dx~{{vdx}}/fig3_force.png", caption="../report/validation_fig3.rst",
+                    **_vcategory("Fig. 3: force")),
+        fig4=report(f"{VDIR}/dx~{{vdx}}/fig4_wall_pressure.png", caption="../report/validation_fig4.rst",
+                    **_vcategory("Fig. 4: P(Y, T)")),
+        snapshots=[report(f"{VDIR}/dx~{{vdx}}/{name}", caption="../report/validation_snapshot.rst",
+                          **_vcategory(f"snapshot T = {T:g}"))
+                   for name, T in zip(VALIDATION_SNAPSHOTS, VALIDATION.snapshot_T())],
+        table=f"{VDIR}/dx~{{vdx}}/validation.csv",
+    params:
+        tau=VALIDATION.figure_tau,
+        code=VALIDATION_FIGURE_HASH,
+    threads: 1
+    resources:
+        runtime=20,
+        mem_mb=4000,
+    log:
+        "logs/validation/figures/dx~{vdx}.log",
+    script:
+        "../scripts/plot_validation.py"
+
+
+# One row per dx x tau x sensor: simulation and experiment metrics (solver.validation.validate).
+rule validation_summary:
+    input:
+        filtered=[f"{VDIR}/dx~{v}/filtered.nc" for v in VALIDATION.dx_ids],
+    output:
+        nc=f"{VDIR}/summary.nc",
+        csv=report(f"{VDIR}/summary.csv", caption="../report/validation_summary_table.rst",
+                   category="Validation", subcategory="Resolution sensitivity",
+                   labels={"figure": "summary table"}),
+    params:
+        dx=[VALIDATION.dx_value(v) for v in VALIDATION.dx_ids],
+        taus=VALIDATION.taus,
+        code=VALIDATION_SUMMARY_HASH,
+    log:
+        "logs/validation/summary.log",
+    script:
+        "../scripts/validation_summary.py"
+
+
+rule validation_summary_figure:
+    input:
+        f"{VDIR}/summary.nc",
+    output:
+        report(f"{VDIR}/resolution_sensitivity.png", caption="../report/validation_summary.rst",
+               category="Validation", subcategory="Resolution sensitivity",
+               labels={"figure": "metrics vs dx"}),
+    params:
+        dpi=config["figures"]["dpi"],
+    log:
+        "logs/validation/summary_figure.log",
+    script:
+        "../scripts/validation_summary_figure.py"
