@@ -21,6 +21,7 @@ default-resources:
 # Numba threads per simulation (the rule passes --threads {threads} to the solver).
 set-threads:
   simulate: 4
+  validation_simulate: 4
 
 # Per-rule requests. simulate's runtime and mem_mb come from the rule (estimates that scale with
 # dx^-3 and t_end: solver.study.runtime_minutes / memory_mb); override here if needed.
@@ -31,6 +32,16 @@ set-resources:
     mem_mb: 2000
   simulate:
     cpus_per_task: 4
+  validation_simulate:
+    cpus_per_task: 4
+  validation_filter:
+    cpus_per_task: 1
+    runtime: 20
+    mem_mb: 4000
+  validation_figures:
+    cpus_per_task: 1
+    runtime: 20
+    mem_mb: 4000
   filter:
     cpus_per_task: 1
     runtime: 20

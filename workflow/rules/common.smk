@@ -1,3 +1,4 @@
+import os
 # Shared names: the expanded sweep, wildcard constraints, source hashes (rerun rule).
 import re
 
@@ -12,6 +13,9 @@ STUDY_HASH = S.source_hash(["study.py"])
 FIGURES_HASH = S.source_hash(["figures.py"])
 
 NUMBA_CACHE = STUDY.numba_cache_dir  # config, else $NUMBA_CACHE_DIR, else .numba_cache
+# jobs inherit the cache folder through the environment (not a rule param: a param is a rerun
+# trigger, and the cache location must not re-run simulations); SLURM jobs re-parse this file
+os.environ["NUMBA_CACHE_DIR"] = os.path.abspath(NUMBA_CACHE)
 WARMUP_FLAG = f"results/.warmup/solver-{SOLVER_HASH}.done"
 FIGURE_TAU = S.format_value(STUDY.figure_tau)
 

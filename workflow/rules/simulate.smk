@@ -8,7 +8,6 @@ rule simulate:
     params:
         case=lambda w: STUDY.nested_case(w.run),
         solver=SOLVER_HASH,
-        cache=NUMBA_CACHE,
     threads: 1
     resources:
         runtime=lambda w, threads: S.runtime_minutes(STUDY.runs[w.run], threads),

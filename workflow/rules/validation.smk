@@ -50,7 +50,6 @@ rule validation_simulate:
     params:
         case=lambda w: VALIDATION.nested_case(w.vdx),
         solver=SOLVER_HASH,
-        cache=NUMBA_CACHE,
     threads: 1
     resources:
         runtime=lambda w, threads: S.runtime_minutes(VALIDATION.cases[w.vdx], threads),

@@ -5,7 +5,6 @@ rule warmup:
     output:
         WARMUP_FLAG,
     params:
-        cache=NUMBA_CACHE,
         solver=SOLVER_HASH,
     threads: 1
     resources:

@@ -3,7 +3,6 @@
 import os
 import sys
 
-os.environ["NUMBA_CACHE_DIR"] = os.path.abspath(snakemake.params.cache)  # before numba is imported
 
 from solver import study  # noqa: E402
 from solver.cli import main  # noqa: E402
