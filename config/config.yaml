@@ -9,7 +9,7 @@ case: {}
 # Cartesian product: one simulation per (dx, wall_distance[, other case keys]),
 # one filtering per (simulation, tau).
 sweep:
-  dx: [0.012, 0.0085]                        # m   (>= 10 particles across H = 0.3 m: dx <= 0.03)
+  dx: [0.012, 0.0085, 0.006]                 # m   (>= 10 particles across H = 0.3 m: dx <= 0.03)
   wall_distance: [0.6, 0.8, 1.01, 1.3, 1.6]  # m   from the column to the downstream wall
   tau: [0.001, 0.002, 0.004]                 # s   filter period of eq. (8)
 
