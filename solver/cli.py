@@ -80,10 +80,16 @@ def cmd_validate(args):
     from .validation import format_table, validate, write_table
 
     ds = _open(args.filtered)
-    table = validate(ds, tau=args.tau)
+    try:
+        table = validate(ds, tau=args.tau)
+    except (ValueError, FileNotFoundError) as err:  # tau not in the file, data folder missing
+        raise UserError(str(err)) from None
     print(format_table(table))
     if args.output:
-        write_table(table, args.output)
+        try:
+            write_table(table, args.output)
+        except ValueError as err:
+            raise UserError(str(err)) from None
     return 0
 
 
