@@ -70,7 +70,10 @@ def cmd_filter(args):
             raise UserError(f"--tau must be > 0 s, got {tau}")
         for msg in check_tau(ds, tau):
             print(f"warning: {msg}", file=sys.stderr)
-    out = filter_run(ds, taus)
+    try:
+        out = filter_run(ds, taus)
+    except ValueError as err:  # repeated tau, not a run file
+        raise UserError(str(err)) from None
     write_dataset(out, args.output)
     print(f"wrote {args.output}: tau = {', '.join(f'{t:g}' for t in taus)} s", file=sys.stderr)
     return 0
