@@ -574,20 +574,25 @@ def group_from_file_name(study: "Study", name: str) -> str:
 PARTICLE_STEPS_PER_S = 2.0e6
 
 
+def _case_value(case: Mapping, key: str):
+    """A flat case value, else the solver's default for that key."""
+    return case[key] if key in case else _parameters()[key].default
+
+
 def cost_estimate(case: Mapping) -> dict[str, float]:
     """Rough particle count, step count and sample count of a run (flat case, SI units)."""
-    g = float(case.get("g", 9.81))
-    H = float(case.get("column_height", 0.3))
-    dx = float(case["dx"])
-    n_fluid = float(case.get("column_length", 0.6)) * H / dx ** 2
-    tank = float(case.get("column_length", 0.6)) + float(case["wall_distance"])
-    n_wall_particles = 3 * (tank + 2 * float(case.get("tank_height", 0.8))) / dx
-    c0 = float(case.get("c0_factor", 10.0)) * math.sqrt(2 * g * H)
-    dt = float(case.get("cfl", 0.25)) * float(case.get("h_factor", 1.0)) * dx / c0
-    t_end = float(case.get("t_end", 8.0)) * math.sqrt(H / g)
+    g = float(_case_value(case, "g"))
+    H = float(_case_value(case, "column_height"))
+    dx = float(_case_value(case, "dx"))
+    n_fluid = float(_case_value(case, "column_length")) * H / dx ** 2
+    tank = float(_case_value(case, "column_length")) + float(_case_value(case, "wall_distance"))
+    n_wall_particles = 3 * (tank + 2 * float(_case_value(case, "tank_height"))) / dx
+    c0 = float(_case_value(case, "c0_factor")) * math.sqrt(2 * g * H)
+    dt = float(_case_value(case, "cfl")) * float(_case_value(case, "h_factor")) * dx / c0
+    t_end = float(_case_value(case, "t_end")) * math.sqrt(H / g)
     n_steps = t_end / dt
-    n_samples = n_steps / float(case.get("sample_every", 5))
-    n_y_wall = float(case.get("tank_height", 0.8)) / dx
+    n_samples = n_steps / float(_case_value(case, "sample_every"))
+    n_y_wall = float(_case_value(case, "tank_height")) / dx
     return {"particles": n_fluid + n_wall_particles, "steps": n_steps, "samples": n_samples,
             "y_wall": n_y_wall}
 
