@@ -11,7 +11,7 @@ case: {}
 sweep:
   dx: [0.012, 0.0085, 0.006]                 # m   (>= 10 particles across H = 0.3 m: dx <= 0.03)
   wall_distance: [0.6, 0.8, 1.01, 1.3, 1.6]  # m   from the column to the downstream wall
-  tau: [0.001, 0.002, 0.004]                 # s   filter period of eq. (8)
+  tau: [0.002, 0.004, 0.008]                 # s   filter period of eq. (8) (coarse dx needs the longer ones)
 
 # t_end(L) = case.t_end + (L - reference_distance)/H / front_speed   (non-dimensional T)
 t_end_rule:
