@@ -305,8 +305,8 @@ def test_dry_run_validation_default(wf):
     r = snakemake(wf, "-n", "--cores", "2", "validation")
     assert r.returncode == 0, r.stderr + r.stdout
     c = _job_counts(r.stdout)
-    # dx 0.012 reuses the study's run at 1.01 m (same case); 0.006 and 0.003 are simulated
-    assert c["simulate"] == 1 and c["validation_simulate"] == 2
+    # dx 0.012 and 0.006 reuse the study's runs at 1.01 m (same case); 0.003 is simulated
+    assert c["simulate"] == 2 and c["validation_simulate"] == 1
     assert c["validation_filter"] == c["validation_figures"] == 3
     assert c["validation_summary"] == c["validation_summary_figure"] == c["validation"] == 1
     assert "filter" not in c and "metrics" not in c and "aggregate" not in c
