@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from ._numba import JIT, JIT_PARALLEL, njit, prange
-from .kernel import SUPPORT, exp_neg
+from .kernel import SUPPORT, w_and_grad
 
 #: eta^2 = ETA2_FACTOR * h^2 regularises 1/r^2 in Pi and the time-step limit
 ETA2_FACTOR = 0.01
@@ -107,10 +107,7 @@ def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
             r2 = rx * rx + ryy * ryy
             if r2 >= supp2:
                 continue
-            w = wnorm * exp_neg(r2 * inv_h2)
-            fac = -2.0 * inv_h2 * w
-            gx = fac * rx
-            gy = fac * ryy
+            w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2)
             rhoj = rho[j]
             volj = vol[j]
             uij = ui - u[j]
@@ -130,10 +127,7 @@ def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
             r2 = rx * rx + ryy * ryy
             if r2 >= supp2:
                 continue
-            w = wnorm * exp_neg(r2 * inv_h2)
-            fac = -2.0 * inv_h2 * w
-            gx = fac * rx
-            gy = fac * ryy
+            w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2)
             rhoj = rhow[j]
             dr += continuity_ij(rhoi, vol_w, ui, vi, gx, gy)  # the wall is at rest
             dr += diffusion_ij(rhoi, rhoj, vol_w, w, delta, h, c0)
