@@ -33,7 +33,7 @@ def load_case(path, sets) -> Case:
 
 def cmd_run(args):
     from .io import write_dataset
-    from .simulate import SimulationError, simulate
+    from .sph.simulate import SimulationError, simulate
 
     case = load_case(args.case, args.set)
     threads = _threads(args.threads)
@@ -60,7 +60,7 @@ def cmd_config(args):
 
 
 def cmd_filter(args):
-    from .filters import check_tau, default_tau, filter_run
+    from .post.filters import check_tau, default_tau, filter_run
     from .io import open_dataset, write_dataset
 
     ds = _open(args.run)
@@ -80,7 +80,7 @@ def cmd_filter(args):
 
 
 def cmd_validate(args):
-    from .validation import format_table, validate, write_table
+    from .post.validation import format_table, validate, write_table
 
     ds = _open(args.filtered)
     try:
@@ -98,7 +98,7 @@ def cmd_validate(args):
 
 def cmd_warmup(args):
     """Compile (and cache) every kernel with a tiny case."""
-    from .simulate import simulate
+    from .sph.simulate import simulate
 
     case = Case.from_dict({"geometry": {"dx": 0.03, "wall_distance": 0.1},
                            "numerics": {"t_end": 0.05}})

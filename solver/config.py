@@ -33,15 +33,33 @@ def _p(default, unit, description, *, minimum=None, maximum=None, exclusive_mini
     return field(default=default, metadata=meta)
 
 
+#: The Lobovsky et al. (2014) experiment (H = 300 mm), the case of every default below and of the
+#: validation: column 0.6 x 0.3 m, downstream wall 1.01 m from the column, the sensors P1-P4 at
+#: Y = 0.01, 0.05, 0.10, 0.267 (the paper's rounding of z = 3, 15, 30, 80 mm), T_end = 8 (the
+#: rolling-wave impact, paper Figs. 3-4) and the paper's snapshot times (Figs. 5-9). Defined here
+#: once; solver.post.lobovsky (the measured data) and solver.study (the validation runs) use it.
+LOBOVSKY_CASE = {
+    "column_length": 0.6,
+    "column_height": 0.3,
+    "wall_distance": 1.01,
+    "sensor_Y": [0.01, 0.05, 0.10, 0.267],
+    "t_end": 8.0,
+    "snapshot_T": [2.48, 2.80, 4.60, 5.75, 6.50],
+}
+#: The geometry keys a comparison with the experiment must match (validate() warns otherwise).
+LOBOVSKY_GEOMETRY = ("column_length", "column_height", "wall_distance")
+_L = LOBOVSKY_CASE
+
+
 @dataclass(frozen=True)
 class Geometry:
     """Tank and water column (Lobovský et al. 2014 defaults), SI units."""
 
-    column_length: float = _p(0.6, "m", "length of the initial water column at the upstream wall",
+    column_length: float = _p(_L["column_length"], "m", "length of the initial water column at the upstream wall",
                               exclusive_minimum=0.0, maximum=20.0)
-    column_height: float = _p(0.3, "m", "initial height H of the water column (reference length y0)",
+    column_height: float = _p(_L["column_height"], "m", "initial height H of the water column (reference length y0)",
                               exclusive_minimum=0.0, maximum=10.0)
-    wall_distance: float = _p(1.01, "m", "horizontal distance from the column's downstream face to the "
+    wall_distance: float = _p(_L["wall_distance"], "m", "horizontal distance from the column's downstream face to the "
                               "downstream wall (tank length = column_length + wall_distance)",
                               minimum=0.0, maximum=50.0)
     tank_height: float = _p(1.5, "m", "height of the tank walls (open top; a particle that flies over a "
@@ -74,7 +92,7 @@ class Physics:
 class Numerics:
     """Time integration and run control."""
 
-    t_end: float = _p(8.0, "1", "end time in non-dimensional T = t sqrt(g/H), eq. (10)",
+    t_end: float = _p(_L["t_end"], "1", "end time in non-dimensional T = t sqrt(g/H), eq. (10)",
                       exclusive_minimum=0.0, maximum=200.0)
     cfl: float = _p(0.25, "1", "Courant number of the acoustic/viscous and force time-step limits",
                     exclusive_minimum=0.0, maximum=0.5)
@@ -90,7 +108,7 @@ class Numerics:
 class Sensors:
     """Pressure sensors on the downstream wall (paper §2.2, eq. 7)."""
 
-    sensor_Y: list = _p([0.01, 0.05, 0.10, 0.267], "1", "point sensor heights Y = y/H on the downstream "
+    sensor_Y: list = _p(_L["sensor_Y"], "1", "point sensor heights Y = y/H on the downstream "
                         "wall (named P1, P2, ...)", minimum=0.0, maximum=100.0, kind="list[float]")
     sensor_offset: float = _p(0.0, "m", "sensor position measured from the downstream wall face into the "
                               "fluid (0 = on the face)", minimum=0.0, maximum=1.0)
@@ -105,7 +123,7 @@ class Sensors:
 class Output:
     """What the run file stores besides the time series."""
 
-    snapshot_T: list = _p([2.48, 2.80, 4.60, 5.75, 6.50], "1", "non-dimensional times T of particle "
+    snapshot_T: list = _p(_L["snapshot_T"], "1", "non-dimensional times T of particle "
                           "snapshots (the paper's Figs. 5-9); entries past t_end are ignored",
                           minimum=0.0, maximum=1000.0, kind="list[float]", min_items=0)
 

@@ -1,11 +1,19 @@
-"""The only writer: atomic netCDF files with units and provenance."""
+"""The one reader and writer of the package's files: atomic netCDF and CSV, provenance.
+
+Every output is written to a temporary file in the target folder and renamed into place, so an
+interrupted run never leaves a truncated file under the final name. Files get the permissions
+of an ordinary ``open()`` under the process's umask (0644 under the usual 022), not
+``mkstemp``'s 0600, so collaborators on shared storage can read them.
+"""
 
 from __future__ import annotations
 
 import os
 import subprocess
+import csv
 import tempfile
 from pathlib import Path
+from typing import Iterable, Sequence
 
 import numpy as np
 import xarray as xr
@@ -21,17 +29,24 @@ def _encoding(ds: xr.Dataset) -> dict:
     return enc
 
 
-def write_dataset(ds: xr.Dataset, path) -> Path:
-    """Write ``ds`` to ``path`` atomically: a temporary file in the same folder, then rename.
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
-    An interrupted write leaves at most a ``.tmp`` file, never a truncated file at ``path``.
-    """
-    path = Path(path)
+
+def _temporary(path: Path) -> str:
+    """A new empty temporary file next to ``path`` with umask-honouring permissions."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
+    os.chmod(tmp, 0o666 & ~_umask())
+    return tmp
+
+
+def _commit(tmp: str, path: Path, write) -> Path:
     try:
-        ds.to_netcdf(tmp, engine=ENGINE, encoding=_encoding(ds))
+        write(tmp)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -40,10 +55,44 @@ def write_dataset(ds: xr.Dataset, path) -> Path:
     return path
 
 
-def open_dataset(path) -> xr.Dataset:
-    """Open a run, filtered or study file (loaded into memory, file closed)."""
+def write_dataset(ds: xr.Dataset, path) -> Path:
+    """Write ``ds`` to ``path`` (netCDF4, zlib) atomically: a temporary file in the same folder,
+    then rename. An interrupted write leaves at most a ``.tmp`` file, never a truncated file at
+    ``path``."""
+    path = Path(path)
+    tmp = _temporary(path)
+    # netCDF4 re-creates the file: write into the temporary name, keep its mode
+    mode = os.stat(tmp).st_mode & 0o777
+
+    def write(name):
+        ds.to_netcdf(name, engine=ENGINE, encoding=_encoding(ds))
+        os.chmod(name, mode)
+
+    return _commit(tmp, path, write)
+
+
+def write_csv(path, header: Sequence[str], rows: Iterable[Sequence[str]]) -> Path:
+    """Write a CSV file (``header`` then ``rows`` of already formatted cells) atomically."""
+    path = Path(path)
+    tmp = _temporary(path)
+
+    def write(name):
+        with open(name, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(list(header))
+            for row in rows:
+                w.writerow(list(row))
+
+    return _commit(tmp, path, write)
+
+
+def open_dataset(path, variables: Sequence[str] | None = None) -> xr.Dataset:
+    """Open a run, filtered, metrics or study file into memory (file closed afterwards).
+
+    With ``variables``, only those data variables (and every coordinate and attribute) are read.
+    """
     with xr.open_dataset(path, engine=ENGINE) as ds:
-        return ds.load()
+        return (ds[list(variables)] if variables is not None else ds).load()
 
 
 def git_commit() -> str:

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 import reference as ref
-from solver import boundary, eos, equations, geometry, integrator, sensors
+from solver.sph import boundary, eos, equations, geometry, integrator, sensors
 from solver.config import Case
-from solver.kernel import SUPPORT
-from solver.neighbours import SKIN_FACTOR, Grid, VerletLists
+from solver.sph.kernel import SUPPORT
+from solver.sph.neighbours import SKIN_FACTOR, Grid, VerletLists
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Tests of the Gaussian time filter, paper eq. (8), and of the filtered file (contracts.md)."""
+"""Tests of the Gaussian time filter, paper eq. (8), and of the filtered file (docs/data-model.md)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from solver import filters
-from solver.filters import check_tau, default_tau, filter_run, gaussian_filter_series
+from solver.post import filters
+from solver.post.filters import check_tau, default_tau, filter_run, gaussian_filter_series
 
 G, H, RHO0 = 9.81, 0.3, 997.0
 
@@ -173,7 +173,7 @@ def test_bad_inputs_raise():
 
 
 def make_run(n_time=1500, n_wall=12, n_snap=2, n_part=40, seed=0) -> xr.Dataset:
-    """A small synthetic run file following docs/contracts.md."""
+    """A small synthetic run file following docs/data-model.md."""
     rng = np.random.default_rng(seed)
     scale_t = math.sqrt(G / H)
     time = np.cumsum(rng.uniform(0.8, 1.2, n_time)) * (8.0 / scale_t / n_time)

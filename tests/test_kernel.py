@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import reference as ref
-from solver import kernel
+from solver.sph import kernel
 
 
 @pytest.mark.parametrize("h", [0.003, 0.01, 1.0])

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from solver import validation
+from solver.post import validation
 from solver.config import Case
-from solver.filters import default_tau, filter_run
-from solver.simulate import simulate
+from solver.post.filters import default_tau, filter_run
+from solver.sph.simulate import simulate
 
 
 @pytest.mark.slow

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from solver.neighbours import SKIN_FACTOR, Grid, VerletLists, list_pairs, pairs_within
+from solver.sph.neighbours import SKIN_FACTOR, Grid, VerletLists, list_pairs, pairs_within
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

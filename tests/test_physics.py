@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from solver import geometry
+from solver.sph import geometry
 from solver.config import Case
-from solver.filters import filter_run
-from solver.simulate import simulate
+from solver.post.filters import filter_run
+from solver.sph.simulate import simulate
 
 HYDRO = {"geometry": {"dx": 0.015, "column_length": 0.3, "wall_distance": 0.0, "tank_height": 0.45},
          "numerics": {"t_end": 4.0}, "output": {"snapshot_T": [0.0, 1.0, 2.0, 3.0, 4.0]}}

@@ -9,14 +9,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from solver import plotting, validation
-from solver.filters import filter_run
+from solver.plots import paper as plotting
+from solver.post import validation
+from solver.post.filters import filter_run
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
 def _make_run(**kwargs):
-    # the synthetic run file of tests/test_filters.py (contracts.md layout)
+    # the synthetic run file of tests/test_filters.py (docs/data-model.md layout)
     spec = importlib.util.spec_from_file_location("_synthetic_run", Path(__file__).with_name("test_filters.py"))
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -64,34 +65,13 @@ def test_snapshot_figures(run, tmp_path):
         plotting.snapshot_figures(run, [tmp_path / "only_one.png"])
 
 
-class _Namedlist(dict):
-    """Enough of snakemake.io.Namedlist for the script: attribute access, keys(), get()."""
-
-    def __getattr__(self, key):
-        try:
-            return self[key]
-        except KeyError:
-            raise AttributeError(key) from None
-
-
-def test_plot_validation_script(run, filtered, tmp_path):
-    from solver.io import write_dataset
-
-    write_dataset(run, tmp_path / "run.nc")
-    write_dataset(filtered, tmp_path / "filtered.nc")
-    smk = type("Snakemake", (), {})()
-    smk.input = _Namedlist(filtered=str(tmp_path / "filtered.nc"), run=str(tmp_path / "run.nc"))
-    smk.output = _Namedlist(fig2=str(tmp_path / "fig2.png"), fig3=str(tmp_path / "fig3.png"),
-                            fig4=str(tmp_path / "fig4.png"), snapshots=str(tmp_path / "snapshots"),
-                            table=str(tmp_path / "validation.csv"))
-    smk.params = _Namedlist(tau=3e-3)
-    smk.log = [str(tmp_path / "plot.log")]
-    script = Path(__file__).resolve().parents[1] / "workflow" / "scripts" / "plot_validation.py"
-    runpy.run_path(str(script), init_globals={"snakemake": smk})
-    for name in ("fig2", "fig3", "fig4"):
-        assert_png(tmp_path / f"{name}.png")
-    snaps = sorted((tmp_path / "snapshots").glob("*.png"))
-    assert [p.name for p in snaps] == ["snapshot_0_T2.48.png", "snapshot_1_T2.80.png"]
-    assert (tmp_path / "validation.csv").read_text().startswith("sensor,")
-    assert "wrote" in (tmp_path / "plot.log").read_text()
-    np.testing.assert_equal(len((tmp_path / "validation.csv").read_text().splitlines()), 5)
+def test_paper_figures(run, filtered, tmp_path):
+    """The library call behind rule validation_figures: Figs. 2-4 and one PNG per snapshot."""
+    snaps = [tmp_path / "snapshot_0_T2.48.png", tmp_path / "snapshot_1_T2.8.png"]
+    written = plotting.paper_figures(filtered, run, fig2=tmp_path / "fig2.png", fig3=tmp_path / "fig3.png",
+                                     fig4=tmp_path / "fig4.png", snapshots=snaps, tau=3e-3,
+                                     experiment=validation.load_experiment(),
+                                     band=validation.load_sensor2_band(), dpi=60)
+    assert len(written) == 5
+    for path in written:
+        assert_png(path)

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from solver import sensors
-from solver.kernel import SUPPORT
-from solver.neighbours import Grid
+from solver.sph import sensors
+from solver.sph.kernel import SUPPORT
+from solver.sph.neighbours import Grid
 
 
 def lattice(dx, nx, ny):

@@ -39,7 +39,7 @@ IN_CI = os.environ.get("CI", "").strip().lower() in {"1", "true", "yes"}
 SMK_TIMEOUT = int(os.environ.get("DAMBREAK_SLURM_TEST_TIMEOUT", "900"))
 
 #: workflow files copied into each run folder (as tests/test_workflow.py does)
-WORKFLOW_FILES = ("Snakefile", "workflow", "config", ".test", "profiles", "resources")
+WORKFLOW_FILES = ("Snakefile", "workflow", "config", ".test", "profiles")
 #: resources that must not exceed the node (the cluster profile is sized for a real cluster)
 CPU_KEYS = ("cpus_per_task", "threads", "_cores")
 

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from solver import validation as val
+from solver.post import lobovsky
+from solver.post import validation as val
 
 G, H = 9.81, 0.3
 
@@ -23,10 +24,10 @@ def experiment():
 
 
 def test_data_dir_default_and_override(monkeypatch, tmp_path):
-    monkeypatch.delenv(val.DATA_ENV, raising=False)
-    assert (val.data_dir() / "README.md").is_file()
-    monkeypatch.setenv(val.DATA_ENV, str(tmp_path))
-    with pytest.raises(FileNotFoundError, match=val.DATA_ENV):
+    monkeypatch.delenv(lobovsky.DATA_ENV, raising=False)
+    assert (lobovsky.data_dir() / "README.md").is_file()
+    monkeypatch.setenv(lobovsky.DATA_ENV, str(tmp_path))
+    with pytest.raises(FileNotFoundError, match=lobovsky.DATA_ENV):
         val.load_experiment()
 
 
@@ -187,7 +188,7 @@ def test_metric_input_errors():
 
 
 def filtered_from_experiment(experiment, stride=1, scale=1.0, taus=(1e-3,), t_end=8.0):
-    """A filtered file (contracts.md layout) whose P is the experiment itself, on every
+    """A filtered file (docs/data-model.md layout) whose P is the experiment itself, on every
     ``stride``-th sample and padded with NaN (dry) up to ``t_end``."""
     T = experiment["T"].values[::stride]
     P = experiment["P"].values[:, ::stride] * scale

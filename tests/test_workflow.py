@@ -21,9 +21,11 @@ import xarray as xr
 import yaml
 
 from solver import study as S
+from solver.io import write_dataset
 
 ROOT = Path(__file__).resolve().parents[1]
 WORKFLOW_FILES = ("Snakefile", "workflow", "config", ".test", "profiles")
+SCHEMA_PATH = Path("workflow") / "schemas" / "config.schema.yaml"
 
 
 def copy_workflow(dest: Path) -> Path:
@@ -37,8 +39,9 @@ def copy_workflow(dest: Path) -> Path:
     return dest
 
 
-def snakemake(workdir: Path, *args: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    env = dict(os.environ)
+def snakemake(workdir: Path, *args: str, timeout: float = 120, env: dict | None = None
+              ) -> subprocess.CompletedProcess:
+    env = {**os.environ, **(env or {})}
     env.pop("SNAKEMAKE_PROFILE", None)
     return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=workdir, env=env,
                           capture_output=True, text=True, timeout=timeout)
@@ -52,15 +55,18 @@ def wf(tmp_path) -> Path:
 # ---------------------------------------------------------------------------------------------
 # schema
 # ---------------------------------------------------------------------------------------------
-def test_committed_schema_in_sync_with_solver_parameters():
-    committed = (ROOT / S.SCHEMA_PATH).read_text()
-    assert committed == S.schema_yaml(), (
-        "workflow/schemas/config.schema.yaml is out of date with solver.config.PARAMETERS: "
-        "run python workflow/scripts/make_schema.py")
+def test_generated_files_in_sync_with_solver_parameters():
+    """The schema and the key tables of README.md and config/README.md are generated from
+    solver.config.PARAMETERS (workflow/scripts/make_schema.py); they must not drift."""
+    r = subprocess.run([sys.executable, str(ROOT / "workflow" / "scripts" / "make_schema.py"), "--check"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
     from solver.config import PARAMETERS
 
-    schema = yaml.safe_load(committed)
+    schema = yaml.safe_load((ROOT / SCHEMA_PATH).read_text())
     assert set(schema["properties"]["case"]["properties"]) == set(PARAMETERS)
+    readme = (ROOT / "README.md").read_text()
+    assert all(f"| `{name}` |" in readme for name in PARAMETERS)
 
 
 def _leaves(schema, path=()):
@@ -71,13 +77,16 @@ def _leaves(schema, path=()):
 
 
 def test_schema_documents_every_key():
-    schema = S.load_schema(ROOT / S.SCHEMA_PATH)
+    schema = S.load_schema(ROOT / SCHEMA_PATH)
     for path, sub in _leaves(schema):
         where = ".".join(path)
         assert sub.get("description"), where
         assert "unit" in sub, where
-        optional_sweep = path[0] == "sweep" and path[-1] not in S.REQUIRED_SWEEP
-        if not optional_sweep:
+        if path[0] == "sweep" and len(path) == 2:
+            # sweep lists have no schema default: the config file says what is swept (a default
+            # for a required list could only drift from config/config.yaml)
+            assert "default" not in sub, where
+        elif path != ("sweep",):
             assert "default" in sub, where
         types = sub.get("type")
         types = types if isinstance(types, list) else [types]
@@ -90,7 +99,7 @@ def test_schema_documents_every_key():
 
 
 def test_default_configs_validate():
-    schema = S.load_schema(ROOT / S.SCHEMA_PATH)
+    schema = S.load_schema(ROOT / SCHEMA_PATH)
     for name in ("config/config.yaml", "config/paper.yaml", ".test/config.yaml"):
         cfg = S.check_config(yaml.safe_load((ROOT / name).read_text()), schema)
         st = S.Study.from_config(cfg)
@@ -106,17 +115,17 @@ def test_default_configs_validate():
 # dry-runs
 # ---------------------------------------------------------------------------------------------
 def _job_counts(stdout: str) -> dict[str, int]:
+    """The first "job count" table of a dry run (without its total row); {} when none."""
     counts, on = {}, False
     for line in stdout.splitlines():
-        if line.startswith("job ") and "count" in line:
-            on = True
+        parts = line.split()
+        if not on:
+            on = parts[:2] == ["job", "count"]
             continue
-        if on:
-            parts = line.split()
-            if len(parts) == 2 and parts[1].isdigit():
-                counts[parts[0]] = int(parts[1])
-            elif parts and parts[0] == "total":
-                break
+        if parts and parts[0] == "total":
+            break
+        if len(parts) == 2 and parts[1].isdigit():
+            counts[parts[0]] = int(parts[1])
     return counts
 
 
@@ -229,18 +238,18 @@ def _check_study(path: Path, n_dx: int, n_L: int, n_tau: int):
 def _synthetic_runs(wf: Path, config: str):
     """Put synthetic run files (+ benchmark, warmup flag) where the simulate jobs would."""
     sys.path.insert(0, str(ROOT / "tests"))
-    from test_study import synthetic_run
+    from synthetic import synthetic_run
 
-    cfg = S.check_config(yaml.safe_load((wf / config).read_text()), S.load_schema(wf / S.SCHEMA_PATH))
+    cfg = S.check_config(yaml.safe_load((wf / config).read_text()), S.load_schema(wf / SCHEMA_PATH))
     st = S.Study.from_config(cfg)
     for rid, case in st.runs.items():
         d = wf / "results" / "runs" / rid
         d.mkdir(parents=True)
         ds, _ = synthetic_run(dx=case["dx"], wall_distance=case["wall_distance"], t_end=case["t_end"], dt=2e-3)
-        S.write_dataset(ds, d / "run.nc")
+        write_dataset(ds, d / "run.nc")
         (d / "case.yaml").write_text(yaml.safe_dump(st.nested_case(rid)))
         (d / "benchmark.tsv").write_text("s\th:m:s\tmax_rss\n1.0\t0:00:01\t100.0\n")
-    flag = wf / "results" / ".warmup" / f"solver-{S.source_hash(exclude=S.POSTPROCESSING_MODULES)}.done"
+    flag = wf / "results" / ".warmup" / f"solver-{S.source_hash('sph')}.done"
     flag.parent.mkdir(parents=True)
     flag.write_text("synthetic\n")
     return st
@@ -278,11 +287,28 @@ def test_postprocessing_on_synthetic_runs(wf):
     assert "Nothing to be done" in r.stdout + r.stderr
 
 
+def _copy_package(dest: Path) -> dict[str, str]:
+    """A copy of the solver package under ``dest``; the environment that makes Snakemake (and its
+    jobs) import the copy, so a test can edit the package's sources."""
+    shutil.copytree(Path(S.__file__).resolve().parents[1], dest / "solver",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    return {"PYTHONPATH": str(dest)}
+
+
+def _dry_run_jobs(wf: Path, env: dict) -> dict[str, int]:
+    r = snakemake(wf, "-n", "--cores", "2", "--configfile", ".test/config.yaml", env=env)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return _job_counts(r.stdout)
+
+
 @pytest.mark.workflow
-def test_end_to_end_tiny(wf):
-    """The real solver on .test/config.yaml (dx 0.03/0.025 m, 2 distances, 2 tau, T_end ~ 3.5)."""
+def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
+    """The real solver on .test/config.yaml (dx 0.03/0.025 m, 2 distances, 2 tau, T_end ~ 3.5),
+    run with the README's plain command; then what `snakemake -n` lists after an edit of each
+    layer of the package (the rerun rule, profiles/default + the layer hashes of common.smk)."""
+    env = _copy_package(tmp_path / "src")
     t0 = time.perf_counter()
-    r = snakemake(wf, "--cores", "2", "--configfile", ".test/config.yaml", timeout=900)
+    r = snakemake(wf, "--cores", "2", "--configfile", ".test/config.yaml", timeout=900, env=env)
     elapsed = time.perf_counter() - t0
     assert r.returncode == 0, r.stderr[-6000:]
     _check_study(wf / "results" / "study.nc", 2, 2, 2)
@@ -296,6 +322,32 @@ def test_end_to_end_tiny(wf):
         assert (wf / "logs" / "simulate" / f"{rid}.log").exists()
     assert list((wf / "results" / ".warmup").glob("solver-*.done"))  # kernels compiled once, first
     print(f"tiny end-to-end run: {elapsed:.1f} s")
+
+    assert _dry_run_jobs(wf, env) == {}
+    pkg = tmp_path / "src" / "solver"
+    figures = {"fig_peaks_vs_distance", "fig_force_history", "fig_tau_sensitivity", "fig_dx_convergence",
+               "fig_pressure_map"}
+    post = {"filter", "metrics", "aggregate"} | figures
+    everything = {"warmup", "simulate"} | post
+    seen = {}
+    for edited, expected in (("cli.py", set()), ("io.py", set()), ("study/jobs.py", set()),
+                             ("plots/study.py", figures), ("post/metrics.py", post),
+                             ("sph/kernel.py", everything), ("config.py", everything)):
+        path = pkg / edited
+        original = path.read_text()
+        path.write_text(original + "\n# edited by the test\n")
+        try:
+            jobs = _dry_run_jobs(wf, env)
+        finally:
+            path.write_text(original)
+        seen[edited] = jobs
+        assert set(jobs) - {"all"} == expected, (edited, jobs)
+    assert seen["sph/kernel.py"]["simulate"] == 4 and seen["post/metrics.py"]["metrics"] == 8
+    assert _dry_run_jobs(wf, env) == {}  # sources restored: nothing to do again
+    # editing a workflow script re-runs nothing either (no "code" trigger in profiles/default)
+    with open(wf / "workflow" / "scripts" / "plot_study.py", "a") as fh:
+        fh.write("# edited\n")
+    assert _dry_run_jobs(wf, env) == {}
 
 
 # ---------------------------------------------------------------------------------------------

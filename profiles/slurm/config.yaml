@@ -8,7 +8,7 @@ retries: 1
 rerun-incomplete: true
 printshellcmds: true
 show-failed-logs: true
-# see profiles/local/config.yaml: no "code" trigger, solver changes re-run via the SOLVER_HASH param
+# see profiles/default/config.yaml: no "code" trigger; solver changes re-run via the layer hashes (params)
 rerun-triggers: [mtime, params, input, software-env]
 
 default-resources:

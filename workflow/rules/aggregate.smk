@@ -3,10 +3,10 @@ rule aggregate:
     input:
         metrics=METRICS,
     output:
-        "results/study.nc",
+        STUDY_FILE,
     params:
         run_dims=STUDY.run_dims,
-        code=STUDY_HASH,
+        code=POST_HASH,
     log:
         "logs/aggregate.log",
     script:

@@ -1,23 +1,33 @@
+# Shared names: the expanded sweep, every path template of the workflow, the rerun hashes.
 import os
-# Shared names: the expanded sweep, wildcard constraints, source hashes (rerun rule).
 import re
 
 STUDY = S.Study.from_config(config)  # one entry per simulation; validated by the solver
 
-# Rerun rule: a change of the solver's simulation code re-runs the simulations (these hashes
-# are rule params, and params is a rerun trigger); editing post-processing modules re-runs
-# only the steps that use them; editing a workflow script re-runs only its rule (code trigger).
-SOLVER_HASH = S.source_hash(exclude=S.POSTPROCESSING_MODULES)
-FILTER_HASH = S.source_hash(["filters.py"])
-STUDY_HASH = S.source_hash(["study.py"])
-FIGURES_HASH = S.source_hash(["figures.py"])
+# Rerun rule: each rule carries the source hash of the package layer it runs as a param (params
+# are a rerun trigger; profiles/default drops the "code" trigger): solver/sph + config.py re-run
+# the simulations, solver/post the filter/metrics/aggregate/validation-table jobs, solver/plots
+# the figures. Nothing else (CLI, io, study glue, workflow scripts) re-runs a job.
+SPH_HASH = S.source_hash("sph")
+POST_HASH = S.source_hash("post")
+PLOTS_HASH = S.source_hash("plots")
 
 NUMBA_CACHE = STUDY.numba_cache_dir  # config, else $NUMBA_CACHE_DIR, else .numba_cache
 # jobs inherit the cache folder through the environment (not a rule param: a param is a rerun
 # trigger, and the cache location must not re-run simulations); SLURM jobs re-parse this file
 os.environ["NUMBA_CACHE_DIR"] = os.path.abspath(NUMBA_CACHE)
-WARMUP_FLAG = f"results/.warmup/solver-{SOLVER_HASH}.done"
 FIGURE_TAU = S.format_value(STUDY.figure_tau)
+
+# ---- path templates (the package knows none of them) ------------------------------------------
+WARMUP_FLAG = f"results/.warmup/solver-{SPH_HASH}.done"
+RUN = "results/runs/{run}/run.nc"
+RUN_CASE = "results/runs/{run}/case.yaml"
+FILTERED = "results/filtered/{run}/tau~{tau}/filtered.nc"
+METRICS_FILE = "results/metrics/{run}/tau~{tau}/metrics.nc"
+STUDY_FILE = "results/study.nc"
+FIGURE_DIR = "results/figures"
+VDIR = "results/validation"
+VRUN = VDIR + "/runs/dx~{vdx}/run.nc"
 
 
 def _alternatives(names):
@@ -31,14 +41,14 @@ wildcard_constraints:
 
 
 FIGURES = [
-    "results/figures/peaks_vs_distance.png",
-    "results/figures/force_history.png",
-    "results/figures/tau_sensitivity.png",
-    "results/figures/dx_convergence.png",
-    *(f"results/figures/pressure_maps/{S.group_file_name(g)}.png" for g in STUDY.groups),
+    f"{FIGURE_DIR}/peaks_vs_distance.png",
+    f"{FIGURE_DIR}/force_history.png",
+    f"{FIGURE_DIR}/tau_sensitivity.png",
+    f"{FIGURE_DIR}/dx_convergence.png",
+    *(f"{FIGURE_DIR}/pressure_maps/{S.group_file_name(g)}.png" for g in STUDY.groups),
 ]
 
-METRICS = [f"results/metrics/{r}/tau~{t}/metrics.nc" for r in STUDY.run_ids for t in STUDY.tau_ids]
+METRICS = [METRICS_FILE.format(run=r, tau=t) for r in STUDY.run_ids for t in STUDY.tau_ids]
 
 localrules:
     aggregate,

@@ -4,14 +4,14 @@ _FIG = dict(dpi=config["figures"]["dpi"], tau=STUDY.figure_tau)
 
 rule fig_peaks_vs_distance:
     input:
-        "results/study.nc",
+        STUDY_FILE,
     output:
         report("results/figures/peaks_vs_distance.png", caption="../report/peaks_vs_distance.rst",
                category="Study", subcategory="Peaks"),
     params:
         figure="peaks_vs_distance",
         options=_FIG,
-        code=FIGURES_HASH,
+        code=PLOTS_HASH,
     log:
         "logs/figures/peaks_vs_distance.log",
     script:
@@ -20,14 +20,14 @@ rule fig_peaks_vs_distance:
 
 rule fig_force_history:
     input:
-        "results/study.nc",
+        STUDY_FILE,
     output:
         report("results/figures/force_history.png", caption="../report/force_history.rst",
                category="Study", subcategory="Force"),
     params:
         figure="force_history",
         options=_FIG,
-        code=FIGURES_HASH,
+        code=PLOTS_HASH,
     log:
         "logs/figures/force_history.log",
     script:
@@ -36,14 +36,14 @@ rule fig_force_history:
 
 rule fig_tau_sensitivity:
     input:
-        "results/study.nc",
+        STUDY_FILE,
     output:
         report("results/figures/tau_sensitivity.png", caption="../report/tau_sensitivity.rst",
                category="Study", subcategory="Sensitivity"),
     params:
         figure="tau_sensitivity",
         options=_FIG,
-        code=FIGURES_HASH,
+        code=PLOTS_HASH,
     log:
         "logs/figures/tau_sensitivity.log",
     script:
@@ -52,14 +52,14 @@ rule fig_tau_sensitivity:
 
 rule fig_dx_convergence:
     input:
-        "results/study.nc",
+        STUDY_FILE,
     output:
         report("results/figures/dx_convergence.png", caption="../report/dx_convergence.rst",
                category="Study", subcategory="Convergence"),
     params:
         figure="dx_convergence",
         options=_FIG,
-        code=FIGURES_HASH,
+        code=PLOTS_HASH,
     log:
         "logs/figures/dx_convergence.log",
     script:
@@ -68,7 +68,7 @@ rule fig_dx_convergence:
 
 rule fig_pressure_map:
     input:
-        lambda w: [f"results/filtered/{r}/tau~{FIGURE_TAU}/filtered.nc" for r in STUDY.group_runs(w.group)],
+        lambda w: [FILTERED.format(run=r, tau=FIGURE_TAU) for r in STUDY.group_runs(w.group)],
     output:
         report("results/figures/pressure_maps/{group}.png", caption="../report/pressure_map.rst",
                category="Pressure maps", labels={"runs": "{group}", "figure": "P(Y, T)"}),
@@ -77,7 +77,7 @@ rule fig_pressure_map:
         labels=lambda w: STUDY.group_labels(w.group),
         title=lambda w: STUDY.group_title(w.group),
         options=dict(_FIG, vmax=config["figures"]["pressure_map_vmax"]),
-        code=FIGURES_HASH,
+        code=PLOTS_HASH,
     log:
         "logs/figures/pressure_maps/{group}.log",
     script:

@@ -1,12 +1,12 @@
 # Time filter eq. (8), one job per (run, tau); the run file is read, never re-simulated.
 rule filter:
     input:
-        run="results/runs/{run}/run.nc",
+        run=RUN,
     output:
-        "results/filtered/{run}/tau~{tau}/filtered.nc",
+        FILTERED,
     params:
-        tau=lambda w: STUDY.tau_value(w.tau),
-        code=FILTER_HASH,
+        taus=lambda w: [STUDY.tau_value(w.tau)],
+        code=POST_HASH,
     threads: 1
     resources:
         runtime=20,

@@ -1,15 +1,15 @@
 # Peaks, impact time, corner pressure and Phi/P on the common T grid of one (run, tau).
 rule metrics:
     input:
-        filtered="results/filtered/{run}/tau~{tau}/filtered.nc",
-        run="results/runs/{run}/run.nc",  # raw P1 readings for T_impact
+        filtered=FILTERED,
+        run=RUN,  # raw P1 readings for T_impact
     output:
-        "results/metrics/{run}/tau~{tau}/metrics.nc",
+        METRICS_FILE,
     params:
         coords=lambda w: STUDY.run_values[w.run],
         tau=lambda w: STUDY.tau_value(w.tau),
         options=config["metrics"],
-        code=STUDY_HASH,
+        code=POST_HASH,
     threads: 1
     resources:
         runtime=10,

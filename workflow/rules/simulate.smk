@@ -3,11 +3,11 @@ rule simulate:
     input:
         warmup=ancient(WARMUP_FLAG),
     output:
-        run="results/runs/{run}/run.nc",
-        case="results/runs/{run}/case.yaml",
+        run=RUN,
+        case=RUN_CASE,
     params:
         case=lambda w: STUDY.nested_case(w.run),
-        solver=SOLVER_HASH,
+        solver=SPH_HASH,
     threads: 1
     resources:
         runtime=lambda w, threads: S.runtime_minutes(STUDY.runs[w.run], threads),

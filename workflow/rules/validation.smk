@@ -6,10 +6,13 @@
 # (results/validation/summary.{nc,csv}) and its figure. A study run with exactly the same case
 # (e.g. the default study's dx~0.012/wall_distance~1.01) is reused, not simulated again.
 VALIDATION = S.Validation.from_config(config, STUDY)  # validated by the solver at parse time
-VALIDATION_FIGURE_HASH = S.source_hash(["plotting.py", "validation.py"])
-VALIDATION_SUMMARY_HASH = S.source_hash(["study.py", "validation.py"])
-VDIR = S.VALIDATION_DIR
 VALIDATION_SNAPSHOTS = VALIDATION.snapshot_names()
+
+
+def validation_run_file(vid):
+    """The run file of validation run ``vid``: the study's run with the same case, else its own."""
+    rid = VALIDATION.study_run(vid)
+    return RUN.format(run=rid) if rid is not None else VRUN.format(vdx=vid)
 
 
 wildcard_constraints:
@@ -45,11 +48,11 @@ rule validation_simulate:
     input:
         warmup=ancient(WARMUP_FLAG),
     output:
-        run=f"{VDIR}/runs/dx~{{vdx}}/run.nc",
-        case=f"{VDIR}/runs/dx~{{vdx}}/case.yaml",
+        run=VRUN,
+        case=VDIR + "/runs/dx~{vdx}/case.yaml",
     params:
         case=lambda w: VALIDATION.nested_case(w.vdx),
-        solver=SOLVER_HASH,
+        solver=SPH_HASH,
     threads: 1
     resources:
         runtime=lambda w, threads: S.runtime_minutes(VALIDATION.cases[w.vdx], threads),
@@ -59,7 +62,7 @@ rule validation_simulate:
     log:
         "logs/validation/simulate/dx~{vdx}.log",
     benchmark:
-        f"{VDIR}/runs/dx~{{vdx}}/benchmark.tsv"
+        VDIR + "/runs/dx~{vdx}/benchmark.tsv"
     script:
         "../scripts/simulate.py"
 
@@ -67,12 +70,12 @@ rule validation_simulate:
 # Time filter eq. (8) at every validation.tau into one file (Fig. 3 shows them all).
 rule validation_filter:
     input:
-        run=lambda w: VALIDATION.run_file(w.vdx),
+        run=lambda w: validation_run_file(w.vdx),
     output:
-        f"{VDIR}/dx~{{vdx}}/filtered.nc",
+        VDIR + "/dx~{vdx}/filtered.nc",
     params:
         taus=VALIDATION.taus,
-        code=FILTER_HASH,
+        code=POST_HASH,
     threads: 1
     resources:
         runtime=20,
@@ -80,15 +83,15 @@ rule validation_filter:
     log:
         "logs/validation/filter/dx~{vdx}.log",
     script:
-        "../scripts/validation_filter.py"
+        "../scripts/filter.py"
 
 
 # Paper Figs. 2-4 (at validation.figure_tau; Fig. 3 every tau), Figs. 5-9 (snapshots) and the
-# validation table of one dx.
+# snapshot figures of one dx.
 rule validation_figures:
     input:
         filtered=f"{VDIR}/dx~{{vdx}}/filtered.nc",
-        run=lambda w: VALIDATION.run_file(w.vdx),
+        run=lambda w: validation_run_file(w.vdx),
     output:
         fig2=report(f"{VDIR}/dx~{{vdx}}/fig2_sensor_pressure.png", caption="../report/validation_fig2.rst",
                     **_vcategory("Fig. 2: P1-P4 vs experiment")),
@@ -99,10 +102,10 @@ rule validation_figures:
         snapshots=[report(f"{VDIR}/dx~{{vdx}}/{name}", caption="../report/validation_snapshot.rst",
                           **_vcategory(f"snapshot T = {T:g}"))
                    for name, T in zip(VALIDATION_SNAPSHOTS, VALIDATION.snapshot_T())],
-        table=f"{VDIR}/dx~{{vdx}}/validation.csv",
     params:
         tau=VALIDATION.figure_tau,
-        code=VALIDATION_FIGURE_HASH,
+        dpi=config["figures"]["dpi"],
+        code=PLOTS_HASH,
     threads: 1
     resources:
         runtime=20,
@@ -111,6 +114,25 @@ rule validation_figures:
         "logs/validation/figures/dx~{vdx}.log",
     script:
         "../scripts/plot_validation.py"
+
+
+# The validation table of one dx at validation.figure_tau (python -m solver validate).
+rule validation_table:
+    input:
+        filtered=VDIR + "/dx~{vdx}/filtered.nc",
+    output:
+        VDIR + "/dx~{vdx}/validation.csv",
+    params:
+        tau=VALIDATION.figure_tau,
+        code=POST_HASH,
+    threads: 1
+    resources:
+        runtime=10,
+        mem_mb=2000,
+    log:
+        "logs/validation/table/dx~{vdx}.log",
+    script:
+        "../scripts/validation_table.py"
 
 
 # One row per dx x tau x sensor: simulation and experiment metrics (solver.validation.validate).
@@ -125,7 +147,7 @@ rule validation_summary:
     params:
         dx=[VALIDATION.dx_value(v) for v in VALIDATION.dx_ids],
         taus=VALIDATION.taus,
-        code=VALIDATION_SUMMARY_HASH,
+        code=POST_HASH,
     log:
         "logs/validation/summary.log",
     script:
@@ -141,6 +163,7 @@ rule validation_summary_figure:
                labels={"figure": "metrics vs dx"}),
     params:
         dpi=config["figures"]["dpi"],
+        code=PLOTS_HASH,
     log:
         "logs/validation/summary_figure.log",
     script:

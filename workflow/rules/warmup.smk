@@ -5,7 +5,7 @@ rule warmup:
     output:
         WARMUP_FLAG,
     params:
-        solver=SOLVER_HASH,
+        solver=SPH_HASH,
     threads: 1
     resources:
         runtime=15,

@@ -221,9 +221,6 @@ properties:
         description: 'values of case key ''dx'' to sweep: initial particle spacing (fluid lattice and
           wall layers) (required)'
         unit: m
-        default:
-        - 0.012
-        - 0.0085
       wall_distance:
         type: array
         minItems: 1
@@ -235,12 +232,6 @@ properties:
         description: 'values of case key ''wall_distance'' to sweep: horizontal distance from the column''s
           downstream face to the downstream wall (tank length = column_length + wall_distance) (required)'
         unit: m
-        default:
-        - 0.6
-        - 0.8
-        - 1.01
-        - 1.3
-        - 1.6
       tau:
         type: array
         minItems: 1
@@ -252,10 +243,6 @@ properties:
         description: smoothing time periods tau of the Gaussian time filter, paper eq. (8); each simulation
           is filtered once per tau (no re-simulation) (required)
         unit: s
-        default:
-        - 0.001
-        - 0.002
-        - 0.004
       alpha:
         type: array
         minItems: 1
@@ -507,7 +494,7 @@ properties:
     default: {}
   metrics:
     type: object
-    description: per-run metrics computed from the filtered signals (solver.study.run_metrics)
+    description: per-run metrics computed from the filtered signals (solver.post.metrics.run_metrics)
     unit: '-'
     additionalProperties: false
     properties:
@@ -550,7 +537,7 @@ properties:
     default: {}
   figures:
     type: object
-    description: study figures (solver.figures)
+    description: study figures (solver.plots.study)
     unit: '-'
     additionalProperties: false
     properties:

@@ -1,10 +1,10 @@
-"""All per-run metrics -> results/study.nc (rule aggregate): solver.study.aggregate."""
+"""All per-run metrics -> results/study.nc (rule aggregate): solver.post.aggregate.aggregate."""
 # ruff: noqa: F821  (snakemake is injected by Snakemake)
-from solver import study
+from solver.io import open_dataset, write_dataset
+from solver.post.aggregate import aggregate
+from solver.study import redirect_output
 
-with study.redirect_output(snakemake.log[0]):
-    dims = list(snakemake.params.run_dims)
-    metrics = [study.open_dataset(p) for p in snakemake.input.metrics]
-    ds = study.aggregate(metrics, dims)
-    study.write_dataset(ds, snakemake.output[0])
+with redirect_output(snakemake.log[0]):
+    ds = aggregate([open_dataset(p) for p in snakemake.input.metrics], list(snakemake.params.run_dims))
+    write_dataset(ds, snakemake.output[0])
     print(f"wrote {snakemake.output[0]}: {dict(ds.sizes)}")

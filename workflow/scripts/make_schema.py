@@ -1,33 +1,48 @@
-"""Write (or --check) workflow/schemas/config.schema.yaml from solver.config.PARAMETERS.
+"""Write (or --check) the files generated from solver.config.PARAMETERS: the workflow's config
+schema and the key tables of README.md and config/README.md.
 
-    python workflow/scripts/make_schema.py           # regenerate the committed schema
-    python workflow/scripts/make_schema.py --check   # exit 1 when it is out of date
+    python workflow/scripts/make_schema.py           # regenerate
+    python workflow/scripts/make_schema.py --check   # exit 1 when a file is out of date
 """
 
 import argparse
 import sys
 from pathlib import Path
 
-from solver.study import schema_yaml
+from solver.study.schema import case_parameter_table, replace_block, schema_yaml, study_key_table
 
-SCHEMA = Path(__file__).resolve().parents[1] / "schemas" / "config.schema.yaml"
+ROOT = Path(__file__).resolve().parents[2]
+SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
+
+
+def generated(root: Path = ROOT) -> dict[Path, str]:
+    """Every generated file -> its expected text."""
+    readme, config_readme = root / "README.md", root / "config" / "README.md"
+    return {
+        root / "workflow" / "schemas" / "config.schema.yaml": schema_yaml(),
+        readme: replace_block(readme.read_text(), "parameters", case_parameter_table()),
+        config_readme: replace_block(config_readme.read_text(), "study-keys", study_key_table()),
+    }
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="only compare, do not write")
-    ap.add_argument("--output", type=Path, default=SCHEMA)
     args = ap.parse_args(argv)
-    text = schema_yaml()
-    if args.check:
-        current = args.output.read_text() if args.output.exists() else ""
-        if current != text:
-            print(f"{args.output} is out of date: run python workflow/scripts/make_schema.py",
-                  file=sys.stderr)
-            return 1
-        return 0
-    args.output.write_text(text)
-    print(f"wrote {args.output}")
+    stale = []
+    for path, text in generated().items():
+        current = path.read_text() if path.exists() else ""
+        if current == text:
+            continue
+        if args.check:
+            stale.append(path)
+        else:
+            path.write_text(text)
+            print(f"wrote {path}")
+    if stale:
+        print("out of date: " + ", ".join(map(str, stale)) + ": run python workflow/scripts/make_schema.py",
+              file=sys.stderr)
+        return 1
     return 0
 
 

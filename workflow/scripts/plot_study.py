@@ -1,13 +1,15 @@
-"""One study figure (rules fig_*): solver.figures.<params.figure>."""
+"""One study figure (rules fig_*): solver.plots.study.<params.figure>."""
 # ruff: noqa: F821  (snakemake is injected by Snakemake)
-from solver import figures, study
+from solver.io import open_dataset
+from solver.plots import study as figures
+from solver.study import redirect_output
 
-with study.redirect_output(snakemake.log[0]):
+with redirect_output(snakemake.log[0]):
     name = snakemake.params.figure
     opts = dict(snakemake.params.options)
     if name == "pressure_maps":
         figures.pressure_maps(list(snakemake.input), snakemake.output[0], labels=list(snakemake.params.labels),
                               title=snakemake.params.title, **opts)
     else:
-        getattr(figures, name)(study.open_dataset(snakemake.input[0]), snakemake.output[0], **opts)
+        getattr(figures, name)(open_dataset(snakemake.input[0]), snakemake.output[0], **opts)
     print(f"wrote {snakemake.output[0]}")

@@ -1,15 +1,14 @@
-"""One simulation (rule simulate): write the run's case YAML, run the solver on it."""
+"""One simulation (rules simulate, validation_simulate): write the run's case YAML, run the solver."""
 # ruff: noqa: F821  (snakemake is injected by Snakemake)
 import os
 import sys
 
+import yaml
 
-import yaml  # noqa: E402
+from solver.cli import main
+from solver.study import redirect_output
 
-from solver import study  # noqa: E402
-from solver.cli import main  # noqa: E402
-
-with study.redirect_output(snakemake.log[0]):
+with redirect_output(snakemake.log[0]):
     with open(snakemake.output.case, "w") as fh:
         yaml.safe_dump(snakemake.params.case, fh, sort_keys=False, default_flow_style=None)
     cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()

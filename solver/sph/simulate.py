@@ -19,9 +19,10 @@ import numpy as np
 import xarray as xr
 
 from . import boundary, eos, equations, geometry, integrator, sensors
-from .config import PARAMETERS, Case
+from ..config import Case
 from .kernel import SUPPORT
 from .neighbours import SKIN_FACTOR, Grid, VerletLists
+from .runfile import run_dataset as _dataset
 
 
 class SimulationError(RuntimeError):
@@ -245,100 +246,3 @@ def _escape_message(x, y, grid, parts, case, T):
     else:
         where = f"went through a side wall (x = {xb:.4f} m, y = {yb:.4f} m)"
     return f"{k.size} fluid particle(s) left the tank at T = {T:.4f}: the first {where}"
-
-
-def _var(dims, data, units, long_name, **extra):
-    return xr.Variable(dims, data, dict(units=units, long_name=long_name, **extra))
-
-
-def _dataset(case, parts, s: _Series, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> xr.Dataset:
-    from . import __version__
-    from .io import git_commit, versions
-
-    ph, geo = case.physics, case.geometry
-    H, rho0, g = geo.column_height, ph.rho0, ph.g
-    p_ref = rho0 * g * H
-    t = np.asarray(s.time)
-    p_sensor = np.asarray(s.p_sensor).T
-    p_wall = np.asarray(s.p_wall).T
-    area = parts.dx  # A_S = sensor spacing x unit depth [m2 per m]
-    force = sensors.wall_force(p_wall, area)
-    names = [f"P{k + 1}" for k in range(y_pt.size)]
-    coords = dict(
-        time=_var("time", t, "s", "time since the release of the column"),
-        T=_var("time", t / case.time_scale, "1", "non-dimensional time T = t sqrt(g/H), eq. (10)"),
-        sensor=_var("sensor", np.array(names, dtype=object), "1", "point sensor name"),
-        y_sensor=_var("sensor", y_pt, "m", "height of the point sensor above the bed"),
-        Y=_var("sensor", y_pt / H, "1", "non-dimensional sensor height Y = y/H, eq. (11)"),
-        y_wall=_var("y_wall", y_arr, "m", "height of the wall-array sensor above the bed"),
-        Y_wall=_var("y_wall", y_arr / H, "1", "non-dimensional wall-array sensor height Y = y/H"),
-    )
-    data = dict(
-        p_sensor=_var(("sensor", "time"), p_sensor, "Pa", "raw sensor pressure, eq. (7) (NaN: invalid)"),
-        n_sensor=_var(("sensor", "time"), np.asarray(s.n_sensor).T.astype(np.int32), "1",
-                      "fluid particles inside the sensor support"),
-        n_max_sensor=_var("sensor", nmax_pt.astype(np.int32), "1",
-                          "maximal potential number of fluid particles in the sensor support"),
-        P=_var(("sensor", "time"), p_sensor / p_ref, "1", "raw non-dimensional pressure P = p/(rho0 g H), "
-               "eq. (12)"),
-        p_wall=_var(("y_wall", "time"), p_wall, "Pa", "raw pressure on the downstream wall, eq. (7) "
-                    "(NaN: invalid)"),
-        n_wall=_var(("y_wall", "time"), np.asarray(s.n_wall).T.astype(np.int32), "1",
-                    "fluid particles inside the wall-array sensor support"),
-        n_max_wall=_var("y_wall", nmax_arr.astype(np.int32), "1",
-                        "maximal potential number of fluid particles in the wall-array sensor support"),
-        P_wall=_var(("y_wall", "time"), p_wall / p_ref, "1", "raw non-dimensional wall pressure"),
-        force=_var("time", force, "N m-1", "total force on the downstream wall per unit depth, eq. (9)"),
-        Phi=_var("time", 2.0 * force / (rho0 * g * H * H), "1",
-                 "non-dimensional force Phi = 2F/(rho0 g H^2), eq. (13)"),
-        front_x=_var("time", np.asarray(s.front_x), "m", "surge-front position from the upstream wall"),
-        column_height_left=_var("time", np.asarray(s.column_height_left), "m",
-                                "residual column height at the upstream wall"),
-    )
-    if s.snapshots:
-        snapT = np.array([sn[0] for sn in s.snapshots])
-        coords["T_snapshot"] = _var("snapshot", snapT, "1", "requested non-dimensional snapshot time")
-        coords["time_snapshot"] = _var("snapshot", np.array([sn[1] for sn in s.snapshots]), "s",
-                                       "actual time of the snapshot (first sample at or after T_snapshot)")
-        for k, (name, units, ln) in enumerate([("x_snap", "m", "particle x"), ("y_snap", "m", "particle y"),
-                                               ("u_snap", "m s-1", "particle x velocity"),
-                                               ("v_snap", "m s-1", "particle y velocity"),
-                                               ("p_snap", "Pa", "particle pressure"),
-                                               ("rho_snap", "kg m-3", "particle density")]):
-            data[name] = _var(("snapshot", "particle"), np.array([sn[2 + k] for sn in s.snapshots]),
-                              units, ln)
-    attrs = {}
-    for name, prm in PARAMETERS.items():
-        val = getattr(getattr(case, prm.group), name)
-        attrs[name] = np.asarray(val, float) if isinstance(val, list) else val
-        attrs[f"{name}_units"] = prm.unit
-    derived = dict(
-        dx_eff=(parts.dx, "m", "effective lattice spacing (column height / particle rows)"),
-        h=(parts.h, "m", "smoothing length"),
-        c0=(case.c0, "m s-1", "speed of sound"),
-        v_ref=(case.v_ref, "m s-1", "reference velocity sqrt(2 g H) for c0"),
-        x_wall=(parts.x_wall, "m", "downstream wall face, from the upstream wall face"),
-        tank_length=(parts.x_wall, "m", "tank length"),
-        particle_mass=(float(parts.mass.mean()), "kg m-1", "mean fluid particle mass per unit depth"),
-        n_wall_layers=(parts.n_layers, "1", "dummy wall particle layers"),
-        sensor_area=(parts.dx, "m2 m-1", "area A_S of a wall-array sensor per unit depth, eq. (9)"),
-        time_scale=(case.time_scale, "s", "sqrt(H/g): t = T * time_scale"),
-        dt_min=(stats["dt_min"], "s", "smallest time step"),
-        dt_mean=(stats["dt_mean"], "s", "mean time step"),
-        dt_max=(stats["dt_max"], "s", "largest time step"),
-        mach_max=(stats["mach_max"], "1", "largest Mach number max|v|/c0 over the samples"),
-        n_fluid=(stats["n_fluid"], "1", "fluid particles"),
-        n_boundary=(stats["n_boundary"], "1", "wall (dummy) particles"),
-        n_steps=(stats["n_steps"], "1", "integration steps"),
-        n_list_builds=(stats["n_list_builds"], "1", "Verlet neighbour-list rebuilds (fluid re-sorted by cell)"),
-        wall_time_s=(stats["wall_time_s"], "s", "wall time of the time-stepping loop (JIT excluded)"),
-        particle_steps_per_s=(stats["particle_steps_per_s"], "s-1",
-                              "(fluid + wall particles) x steps / wall_time_s"),
-    )
-    for k, (val, units, _) in derived.items():
-        attrs[k] = val
-        attrs[f"{k}_units"] = units
-    attrs.update(title="dambreak-sph run", Conventions="CF-1.8", solver_version=__version__,
-                 config_yaml=case.to_yaml(), versions=versions(), git_commit=git_commit(),
-                 source="2-D WCSPH (Jancik, eqs. 1-13)")
-    return xr.Dataset(data, coords=coords, attrs=attrs)

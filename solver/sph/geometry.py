@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import Case
+from ..config import Case
 from .kernel import SUPPORT
 
 

@@ -19,23 +19,13 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullLocator
 
-from .study import common_grid, grid_convergence, on_grid
+from ..post.convergence import grid_convergence
+from ..post.signals import common_grid, median_tau, on_grid, select_tau
+from .base import figure as _figure
+from .base import save as _save
 
 LINESTYLES = ("-", "--", ":", "-.")
 MARKERS = ("o", "s", "^", "D", "v", "P", "X")
-
-
-def _figure(width: float, height: float, dpi: int) -> Figure:
-    fig = Figure(figsize=(width, height), dpi=dpi, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def _save(fig: Figure, path, dpi: int) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
-    return path
 
 
 def _other_dims(ds: xr.Dataset) -> list[str]:
@@ -62,11 +52,11 @@ def _label(dim: str, value) -> str:
     return f"{dim} = {float(value):g}"
 
 
-def _nearest_tau(ds: xr.Dataset, tau):
+def _tau(ds: xr.Dataset, tau) -> float:
+    """The figure's single tau: ``tau`` (must be one of the study's), default the median."""
     if tau is None:
-        taus = np.sort(ds["tau"].values)
-        return float(taus[(len(taus) - 1) // 2])
-    return float(ds["tau"].sel(tau=tau, method="nearest"))
+        return median_tau(ds["tau"].values)
+    return select_tau(ds, tau)[1]
 
 
 def _finest(ds: xr.Dataset) -> float:
@@ -100,7 +90,7 @@ def peaks_vs_distance(study: xr.Dataset, path, *, dpi: int = 120, **_) -> Path:
 
 def force_history(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) -> Path:
     """Phi(T) for every wall distance (one panel per dx; lower row aligned at T_impact)."""
-    tau = _nearest_tau(study, tau)
+    tau = _tau(study, tau)
     s = study.sel(tau=tau)
     others = _other_dims(study)
     if others:  # other swept keys: their first value
@@ -167,7 +157,7 @@ CONV_PANELS = (("Phi_max", r"$\Phi_{max}$"), ("Phi_first_peak", r"$\Phi$ first p
 def dx_convergence(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) -> Path:
     """Peaks vs dx at one tau, one line per wall distance; with >= 3 dx the observed order p
     and the fine-grid GCI (Celik et al. 2008) per line, and the Richardson extrapolation."""
-    tau = _nearest_tau(study, tau)
+    tau = _tau(study, tau)
     s = study.sel(tau=tau)
     fig = _figure(12, 4.2, dpi)
     axes = fig.subplots(1, len(CONV_PANELS))
@@ -202,7 +192,7 @@ def pressure_maps(runs: Sequence[xr.Dataset | str | Path], path, *, labels: Sequ
                   tau=None, vmax=None, title: str = "", dpi: int = 120, dT: float = 0.005, **_) -> Path:
     """P(Y, T) on the downstream wall (the paper's Fig. 4), one panel per run (wall distance).
 
-    ``runs`` are filtered files (contracts.md) or their paths (opened lazily: only P_wall is
+    ``runs`` are filtered files (docs/data-model.md) or their paths (opened lazily: only P_wall is
     read); the panels share the colour scale (0 .. ``vmax``, default the largest value)."""
     panels = []
     for r in runs:

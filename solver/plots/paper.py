@@ -1,6 +1,6 @@
 """Paper-like figures (Jančík, Figs. 2-9) from filtered and run files.
 
-Every function takes xarray Datasets (contracts.md) and an output path, draws on a
+Every function takes xarray Datasets (docs/data-model.md) and an output path, draws on a
 :class:`matplotlib.figure.Figure` rendered by the Agg canvas (no pyplot, no global
 backend switch) and returns the written path. Non-dimensional variables as in
 eqs. (10)-(13): T = t sqrt(g/H), X = x/H, Y = y/H, P = p/(rho0 g H), Phi = 2F/(rho0 g H^2).
@@ -19,29 +19,13 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
-from .validation import SENSORS, _select_tau
+from ..post.lobovsky import SENSORS
+from ..post.signals import T_axis as _T
+from ..post.signals import select_tau as _select_tau
+from .base import figure, save
 
+#: Resolution of the paper-like figures [dots per inch] unless ``dpi`` is passed.
 DPI = 150
-
-
-def _new_figure(width: float, height: float) -> Figure:
-    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def _save(fig: Figure, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
-    return path
-
-
-def _T(ds: xr.Dataset) -> np.ndarray:
-    if "T" in ds.variables:
-        return np.asarray(ds["T"].values, dtype=float)
-    scale = math.sqrt(float(ds.attrs["g"]) / float(ds.attrs["column_height"]))
-    return np.asarray(ds["time"].values, dtype=float) * scale
 
 
 def _tau_label(ds: xr.Dataset, tau: float) -> str:
@@ -54,7 +38,7 @@ def _tau_label(ds: xr.Dataset, tau: float) -> str:
 
 
 def sensor_pressure_figure(filtered: xr.Dataset, path, *, tau=None, experiment: xr.Dataset | None = None,
-                           band: xr.Dataset | None = None) -> Path:
+                           band: xr.Dataset | None = None, dpi: int = DPI) -> Path:
     """Fig. 2: P(T) at the sensors P1-P4, simulation (filtered at ``tau`` [s], default the
     first) against the experiment (``experiment``: P(sensor, T), e.g.
     :func:`solver.validation.load_experiment`) with the sensor-2 2.5-97.5 % band
@@ -62,7 +46,7 @@ def sensor_pressure_figure(filtered: xr.Dataset, path, *, tau=None, experiment: 
     """
     ds, tau_used = _select_tau(filtered, tau)
     T = _T(ds)
-    fig = _new_figure(10, 7)
+    fig = figure(10, 7, dpi)
     axes = fig.subplots(2, 2, sharex=True).ravel()
     sensors = [str(s) for s in ds["sensor"].values]
     for ax, s in zip(axes, SENSORS):
@@ -89,14 +73,14 @@ def sensor_pressure_figure(filtered: xr.Dataset, path, *, tau=None, experiment: 
     if band is not None:
         axes[1].legend(fontsize=7, loc="upper right")
     fig.suptitle("Fig. 2: pressure at the sensors, simulation vs Lobovsky et al. (2014)")
-    return _save(fig, path)
+    return save(fig, path)
 
 
-def force_figure(filtered: xr.Dataset, path, *, taus=None) -> Path:
+def force_figure(filtered: xr.Dataset, path, *, taus=None, dpi: int = DPI) -> Path:
     """Fig. 3: non-dimensional force Phi(T) (eq. 13) on the downstream wall, one line per
     filter period (``taus`` [s], default all in the file)."""
     T = _T(filtered)
-    fig = _new_figure(8, 4)
+    fig = figure(8, 4, dpi)
     ax = fig.subplots()
     if "tau" in filtered.dims:
         values = filtered["tau"].values if taus is None else np.atleast_1d(np.asarray(taus, dtype=float))
@@ -111,10 +95,10 @@ def force_figure(filtered: xr.Dataset, path, *, taus=None) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("Fig. 3: total force on the downstream wall")
-    return _save(fig, path)
+    return save(fig, path)
 
 
-def wall_pressure_map_figure(filtered: xr.Dataset, path, *, tau=None, vmax=None, max_columns: int = 2000) -> Path:
+def wall_pressure_map_figure(filtered: xr.Dataset, path, *, tau=None, vmax=None, max_columns: int = 2000, dpi: int = DPI) -> Path:
     """Fig. 4: map of P_wall(Y, T) on the downstream wall at ``tau`` [s] (default the first).
 
     Dry / invalid readings (NaN) stay blank. For drawing, time is decimated to at most
@@ -126,7 +110,7 @@ def wall_pressure_map_figure(filtered: xr.Dataset, path, *, tau=None, vmax=None,
     Pw = np.asarray(ds["P_wall"].transpose("y_wall", "time").values, dtype=float)[:, ::stride]
     Y = np.asarray(ds["Y_wall"].values if "Y_wall" in ds.variables else
                    ds["y_wall"].values / float(ds.attrs["column_height"]), dtype=float)
-    fig = _new_figure(9, 4.5)
+    fig = figure(9, 4.5, dpi)
     ax = fig.subplots()
     if vmax is None:
         finite = Pw[np.isfinite(Pw)]
@@ -137,7 +121,7 @@ def wall_pressure_map_figure(filtered: xr.Dataset, path, *, tau=None, vmax=None,
     ax.set_xlabel("T [1]")
     ax.set_ylabel("Y [1]")
     ax.set_title(f"Fig. 4: pressure on the downstream wall ({_tau_label(ds, tau_used)})")
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def _marker_size(ax_width_in: float, extent: float, spacing: float) -> float:
@@ -148,7 +132,7 @@ def _marker_size(ax_width_in: float, extent: float, spacing: float) -> float:
     return float(np.clip(points ** 2, 0.05, 50.0))
 
 
-def snapshot_figure(run: xr.Dataset, path, index: int, *, zoom=None, vmax=None) -> Path:
+def snapshot_figure(run: xr.Dataset, path, index: int, *, zoom=None, vmax=None, dpi: int = DPI) -> Path:
     """Figs. 5-9: particles of snapshot ``index`` coloured by P = p/(rho0 g H), full tank
     (left) and an enlarged view of the downstream-wall region (right).
 
@@ -182,7 +166,7 @@ def snapshot_figure(run: xr.Dataset, path, index: int, *, zoom=None, vmax=None) 
     if "tank_height" in run.attrs:
         y_max = min(y_max, float(run.attrs["tank_height"]) / H)
 
-    fig = _new_figure(12, 4.2)
+    fig = figure(12, 4.2, dpi)
     ax_full, ax_zoom = fig.subplots(1, 2, width_ratios=[2.2, 1])
     for ax, (x0, x1), (y0, y1) in ((ax_full, (0.0, x_max), (0.0, y_max)), (ax_zoom, (zx0, zx1), (zy0, zy1))):
         ax.scatter(x, y, c=P, s=1.0, marker="s", cmap="jet", norm=norm, linewidths=0, rasterized=True)
@@ -207,7 +191,7 @@ def snapshot_figure(run: xr.Dataset, path, index: int, *, zoom=None, vmax=None) 
         x0, x1 = ax.get_xlim()
         ax.collections[0].set_sizes([_marker_size(ax.get_window_extent().width / fig.dpi, x1 - x0, spacing)])
     fig.suptitle(f"Snapshot at T = {T_label:.2f}: particles coloured by pressure (detail: downstream wall)")
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def snapshot_figures(run: xr.Dataset, paths, **kwargs) -> list[Path]:
@@ -217,3 +201,16 @@ def snapshot_figures(run: xr.Dataset, paths, **kwargs) -> list[Path]:
     if len(paths) != n_snap:
         raise ValueError(f"paths must name one file per snapshot ({n_snap}), got {len(paths)}")
     return [snapshot_figure(run, p, i, **kwargs) for i, p in enumerate(paths)]
+
+
+def paper_figures(filtered: xr.Dataset, run: xr.Dataset, *, fig2, fig3, fig4, snapshots=(), tau=None,
+                  experiment: xr.Dataset | None = None, band: xr.Dataset | None = None,
+                  dpi: int = DPI) -> list[Path]:
+    """The paper's Figs. 2-4 of a filtered file (at ``tau``; Fig. 3 at every tau) and one snapshot
+    figure (Figs. 5-9) per path in ``snapshots`` (the run file's snapshots, in order)."""
+    written = [sensor_pressure_figure(filtered, fig2, tau=tau, experiment=experiment, band=band, dpi=dpi),
+               force_figure(filtered, fig3, dpi=dpi),
+               wall_pressure_map_figure(filtered, fig4, tau=tau, dpi=dpi)]
+    if snapshots:
+        written += snapshot_figures(run, list(snapshots), dpi=dpi)
+    return written

@@ -36,7 +36,7 @@ import xarray as xr
 #: Truncation radius of the weight function in units of tau (eq. 1: R < 3).
 SUPPORT = 3.0
 
-#: Run-file variables filtered by :func:`filter_run` (contracts.md, "Filtered file").
+#: Run-file variables filtered by :func:`filter_run` (docs/data-model.md, "Filtered file").
 FILTERED_VARIABLES = ("p_sensor", "P", "p_wall", "P_wall", "force", "Phi")
 #: Run-file variables copied unfiltered into the filtered file.
 COPIED_VARIABLES = ("n_sensor", "front_x", "column_height_left")
@@ -164,7 +164,7 @@ def _scale(ds: xr.Dataset) -> tuple[float, float]:
         g = float(ds.attrs["g"])
         height = float(ds.attrs["column_height"])
     except KeyError as err:
-        raise ValueError(f"ds lacks the global attribute {err.args[0]!r} (run file, contracts.md)") from None
+        raise ValueError(f"ds lacks the global attribute {err.args[0]!r} (run file, docs/data-model.md)") from None
     if not (g > 0 and height > 0):
         raise ValueError(f"ds attrs g={g} and column_height={height} must be positive")
     return g, height
@@ -172,7 +172,7 @@ def _scale(ds: xr.Dataset) -> tuple[float, float]:
 
 def _time(ds: xr.Dataset) -> np.ndarray:
     if "time" not in ds.coords:
-        raise ValueError("ds has no 'time' coordinate [s] (run file, contracts.md)")
+        raise ValueError("ds has no 'time' coordinate [s] (run file, docs/data-model.md)")
     return _check_time(ds["time"].values)
 
 
@@ -190,12 +190,12 @@ def _as_taus(taus) -> np.ndarray:
 
 
 def filter_run(ds: xr.Dataset, taus) -> xr.Dataset:
-    """The filtered file of contracts.md: eq. (8) applied to the run file's signals.
+    """The filtered file of docs/data-model.md: eq. (8) applied to the run file's signals.
 
     Parameters
     ----------
     ds : xarray.Dataset
-        A run file (contracts.md): coordinate ``time`` [s], global attrs ``g`` [m s-2]
+        A run file (docs/data-model.md): coordinate ``time`` [s], global attrs ``g`` [m s-2]
         and ``column_height`` H [m].
     taus : float or sequence of float
         Filter periods tau [s] (each > 0, no repeats).
@@ -224,7 +224,7 @@ def filter_run(ds: xr.Dataset, taus) -> xr.Dataset:
     tau = _as_taus(taus)
     missing = [v for v in FILTERED_VARIABLES if v not in ds.data_vars]
     if missing:
-        raise ValueError(f"ds lacks the run-file variable(s) {missing} (contracts.md)")
+        raise ValueError(f"ds lacks the run-file variable(s) {missing} (docs/data-model.md)")
 
     windows = [_windows(t, tv) for tv in tau]
     tau_coord = xr.Variable("tau", tau, {"units": "s", "long_name": "time-filter period tau (eq. 8)"})

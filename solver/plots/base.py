@@ -1,0 +1,26 @@
+"""The one figure helper of the package: a headless Agg figure and its save."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+#: Default resolution [dots per inch] (the workflow passes config ``figures.dpi``).
+DPI = 120
+
+
+def figure(width: float, height: float, dpi: int = DPI) -> Figure:
+    """A constrained-layout figure of ``width`` x ``height`` inches (no pyplot, no display)."""
+    fig = Figure(figsize=(width, height), dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def save(fig: Figure, path, dpi: int | None = None) -> Path:
+    """Save ``fig`` as PNG at ``dpi`` (default: the figure's), creating the folder."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi if dpi is not None else fig.dpi)
+    return path

@@ -1,0 +1,7 @@
+"""The post-processing layer (numpy/xarray only, no matplotlib): from run files to answers.
+
+``filters`` (eq. 8), ``signals`` (the one definition of each event and helper), ``metrics``
+(per-run metrics), ``convergence`` (GCI), ``aggregate`` (``results/study.nc``), ``lobovsky`` (the
+experiment's data), ``validation`` (simulation vs experiment), ``summary`` (validation over dx).
+Its source hash re-runs the study's filter, metrics and aggregate jobs.
+"""

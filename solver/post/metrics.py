@@ -1,0 +1,133 @@
+"""Per-run metrics of one filtered run at one tau: the rows of ``results/study.nc``.
+
+Definitions of the events (impact, first peak) and why they differ from the validation's:
+:mod:`solver.post.signals`. Non-dimensional throughout (paper eqs. 10-13).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import numpy as np
+import xarray as xr
+
+from .signals import (STUDY_IMPACT_THRESHOLD, common_grid, first_drop_peak_index, impact_index,
+                      nan_argmax, on_grid, select_tau)
+
+#: Per-run (tau-independent) quantities copied from the run file's attributes.
+RUN_ATTRS = {
+    "t_end": ("1", "end time of the run T_end (non-dimensional, see the t_end rule)"),
+    "wall_time_s": ("s", "wall-clock time of the simulation"),
+    "n_fluid": ("1", "number of fluid particles"),
+    "n_steps": ("1", "number of time steps"),
+    "dt_mean": ("s", "mean time step"),
+    "mach_max": ("1", "largest Mach number |v|/c0 seen"),
+    "c0": ("m s-1", "speed of sound"),
+    "x_wall": ("m", "x of the downstream wall face from the upstream wall face"),
+}
+
+
+
+def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str, Any] | None = None,
+                raw: xr.Dataset | None = None, impact_sensor: str = "P1", impact_threshold: float = STUDY_IMPACT_THRESHOLD,
+                first_peak_drop: float = 0.1, first_peak_min_fraction: float = 0.2,
+                dT: float = 0.005) -> xr.Dataset:
+    """Metrics of one filtered run at one tau (``docs/data-model.md``).
+
+    The impact time T_impact is the first *valid raw* reading of ``impact_sensor`` above
+    ``impact_threshold``, taken from ``raw`` (the run file, or any dataset with its ``P`` and
+    ``T``), so it does not depend on tau (the filter spreads a reading up to 3 tau back in
+    time). Without ``raw`` the filtered P is used. The first force peak is searched from
+    T_impact on; all peaks are those of the filtered signals.
+
+    Returns a Dataset with scalar coordinates ``coords`` (the swept values) and ``tau``, and
+    variables Phi_max, T_Phi_max, Phi_first_peak, T_first_peak, T_impact, P_max(sensor),
+    T_P_max(sensor), P_corner_max, Y_P_corner_max, T_P_corner_max, the per-run quantities of
+    :data:`RUN_ATTRS`, and Phi(T), P(sensor, T) on the common grid of step ``dT``.
+    """
+    ds, tau = select_tau(ds, tau)
+    T = np.asarray(ds["T"].values, dtype=float)
+    phi = np.asarray(ds["Phi"].values, dtype=float)
+    P = ds["P"].transpose("sensor", "time")
+    sensors = [str(s) for s in P["sensor"].values]
+    if impact_sensor not in sensors:
+        raise ValueError(f"impact sensor {impact_sensor!r} is not in the file's sensors {sensors}")
+    Pv = np.asarray(P.values, dtype=float)
+
+    nan = float("nan")
+    if raw is not None:
+        T_raw = np.asarray(raw["T"].values, dtype=float)
+        P_raw = np.asarray(raw["P"].sel(sensor=impact_sensor).values, dtype=float)
+        j = impact_index(P_raw, impact_threshold)
+        i_imp = None if j is None else min(int(np.searchsorted(T, T_raw[j] - 1e-12)), T.size - 1)
+        T_imp = nan if j is None else float(T_raw[j])
+    else:
+        i_imp = impact_index(Pv[sensors.index(impact_sensor)], impact_threshold)
+        T_imp = nan if i_imp is None else float(T[i_imp])
+    i_max = nan_argmax(phi)
+    i_first = first_drop_peak_index(phi, i_imp, first_peak_drop, first_peak_min_fraction) \
+        if i_imp is not None else None
+
+    def at(arr, i):
+        return float(arr[i]) if i is not None else nan
+
+    p_max = np.full(len(sensors), nan)
+    t_p_max = np.full(len(sensors), nan)
+    for k in range(len(sensors)):
+        i = nan_argmax(Pv[k])
+        p_max[k], t_p_max[k] = at(Pv[k], i), at(T, i)
+
+    corner, y_corner, t_corner = nan, nan, nan
+    if "P_wall" in ds:
+        Pw = np.asarray(ds["P_wall"].transpose("y_wall", "time").values, dtype=float)
+        if np.isfinite(Pw).any():
+            iy, it = np.unravel_index(int(np.nanargmax(Pw)), Pw.shape)
+            corner = float(Pw[iy, it])
+            Yw = ds["Y_wall"].values if "Y_wall" in ds.coords else ds["y_wall"].values / float(
+                ds.attrs["column_height"])
+            y_corner, t_corner = float(Yw[iy]), float(T[it])
+
+    grid = common_grid(float(T[-1]), dT)
+    out = xr.Dataset(coords={"sensor": ("sensor", sensors), "T": ("T", grid)})
+    if "Y" in ds.coords:
+        out = out.assign_coords(Y=("sensor", np.asarray(ds["Y"].values, dtype=float)))
+
+    def scalar(name, value, units, long_name):
+        out[name] = xr.DataArray(value, attrs={"units": units, "long_name": long_name})
+
+    scalar("Phi_max", at(phi, i_max), "1", "largest filtered total force Phi = 2F/(rho0 g H^2) on the "
+           "downstream wall")
+    scalar("T_Phi_max", at(T, i_max), "1", "time T of Phi_max")
+    scalar("Phi_first_peak", at(phi, i_first), "1", "first peak of the filtered force Phi after impact")
+    scalar("T_first_peak", at(T, i_first), "1", "time T of Phi_first_peak")
+    scalar("T_impact", T_imp, "1", f"time T of the first valid {'raw' if raw is not None else 'filtered'} "
+           f"{impact_sensor} reading above P = {impact_threshold:g} (surge impact)")
+    out["P_max"] = xr.DataArray(p_max, dims="sensor", attrs={
+        "units": "1", "long_name": "largest filtered sensor pressure P = p/(rho0 g H)"})
+    out["T_P_max"] = xr.DataArray(t_p_max, dims="sensor", attrs={"units": "1",
+                                                                 "long_name": "time T of P_max"})
+    scalar("P_corner_max", corner, "1", "largest filtered pressure P on the downstream-wall sensor array "
+           "(found in the corner right after impact)")
+    scalar("Y_P_corner_max", y_corner, "1", "height Y = y/H of P_corner_max")
+    scalar("T_P_corner_max", t_corner, "1", "time T of P_corner_max")
+    for name, (units, long_name) in RUN_ATTRS.items():
+        val = ds.attrs.get(name, nan)
+        try:
+            val = float(val)
+        except (TypeError, ValueError):
+            val = nan
+        scalar(name, val, units, long_name)
+    out["Phi"] = xr.DataArray(on_grid(T, phi, grid), dims="T", attrs={
+        "units": "1", "long_name": "filtered total force Phi on the downstream wall (NaN past the run's "
+        "end)"})
+    out["P"] = xr.DataArray(np.stack([on_grid(T, Pv[k], grid) for k in range(len(sensors))]),
+                            dims=("sensor", "T"), attrs={
+        "units": "1", "long_name": "filtered sensor pressure P (NaN where invalid or past the run's end)"})
+    out["T"].attrs.update(units="1", long_name="non-dimensional time T = t sqrt(g/H)")
+    scalars = {"tau": float(tau), **{k: v for k, v in (coords or {}).items()}}
+    out = out.assign_coords({k: v for k, v in scalars.items()})
+    out.attrs = {k: v for k, v in ds.attrs.items() if isinstance(v, (str, int, float, np.number))}
+    out.attrs.update(impact_sensor=impact_sensor, impact_threshold=float(impact_threshold),
+                     first_peak_drop=float(first_peak_drop),
+                     first_peak_min_fraction=float(first_peak_min_fraction), dT=float(dT))
+    return out

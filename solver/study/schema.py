@@ -1,0 +1,393 @@
+"""The study config's JSON schema (generated from solver.config.PARAMETERS) and its checks.
+
+``workflow/scripts/make_schema.py`` writes :func:`schema_yaml` to the workflow's schema file; the
+Snakefile calls :func:`check_config` (one-line messages naming the key) before Snakemake's own
+``validate``.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import re
+from typing import Any, Mapping
+
+#: Sweep keys every study has (run dims dx, wall_distance; filter dim tau).
+REQUIRED_SWEEP = ("dx", "wall_distance", "tau")
+
+
+class StudyConfigError(ValueError):
+    """A user error in the study configuration (names the offending key)."""
+
+
+def _parameters():
+    from solver.config import PARAMETERS
+
+    return PARAMETERS
+
+
+def _number_schema(p, *, integer: bool) -> dict:
+    s: dict[str, Any] = {"type": "integer" if integer else "number"}
+    if p.minimum is not None:
+        s["minimum"] = p.minimum
+    if p.maximum is not None:
+        s["maximum"] = p.maximum
+    if p.exclusive_minimum is not None:
+        s["exclusiveMinimum"] = p.exclusive_minimum
+    if p.exclusive_maximum is not None:
+        s["exclusiveMaximum"] = p.exclusive_maximum
+    return s
+
+
+def param_schema(p) -> dict:
+    """JSON-schema property of one case parameter (type, range, description, unit, default)."""
+    if p.kind.startswith("list"):
+        s: dict[str, Any] = {"type": "array", "minItems": 1,
+                             "items": _number_schema(p, integer=p.kind == "list[int]")}
+    else:
+        s = _number_schema(p, integer=p.kind == "int")
+    s["description"] = f"{p.description} (solver key {p.dotted})"
+    s["unit"] = p.unit
+    s["default"] = list(p.default) if isinstance(p.default, (list, tuple)) else p.default
+    return s
+
+
+def sweepable(p) -> bool:
+    """Only scalar case keys can be swept."""
+    return not p.kind.startswith("list")
+
+
+#: Defaults of the validation lists (config key ``validation``): the paper's dx = 3 mm and two
+#: coarser ones, one tau.
+VALIDATION_DEFAULTS = {"dx": [0.012, 0.006, 0.003], "tau": [0.002]}
+
+
+def config_schema(parameters: Mapping | None = None) -> dict:
+    """The workflow's config schema; ``case`` and ``sweep`` are generated from PARAMETERS.
+
+    ``workflow/scripts/make_schema.py`` writes it to ``workflow/schemas/config.schema.yaml``;
+    ``tests/test_workflow.py`` checks that the committed file equals this.
+    """
+    params = dict(parameters if parameters is not None else _parameters())
+    case_props = {name: param_schema(p) for name, p in params.items()}
+    sweep_props: dict[str, Any] = {}
+    for name, p in params.items():
+        if not sweepable(p):
+            continue
+        item = {k: v for k, v in param_schema(p).items() if k not in ("description", "unit", "default")}
+        prop = {"type": "array", "minItems": 1, "uniqueItems": True, "items": item,
+                "description": f"values of case key '{name}' to sweep: {p.description}",
+                "unit": p.unit}
+        if name in REQUIRED_SWEEP:  # no default: the config file says what is swept
+            prop["description"] += " (required)"
+        else:
+            prop["description"] += " (optional; default: not swept, the case value is used)"
+        sweep_props[name] = prop
+    sweep_props["tau"] = {
+        "type": "array", "minItems": 1, "uniqueItems": True,
+        "items": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1.0},
+        "description": "smoothing time periods tau of the Gaussian time filter, paper eq. (8); each "
+                       "simulation is filtered once per tau (no re-simulation) (required)",
+        "unit": "s"}
+    sweep_props = {k: sweep_props[k] for k in
+                   [*REQUIRED_SWEEP, *sorted(k for k in sweep_props if k not in REQUIRED_SWEEP)]}
+
+    def obj(description, props, required=()):
+        out = {"type": "object", "description": description, "unit": "-", "additionalProperties": False,
+               "properties": props}
+        if required:
+            out["required"] = list(required)
+        return out
+
+    t_end_rule = obj(
+        "end time of each run scales with the wall distance: t_end(L) = case.t_end + "
+        "(L - reference_distance)/H / front_speed, so that a farther wall still sees the rolling-wave "
+        "impact; not applied when t_end is swept",
+        {
+            "enabled": {"type": "boolean", "default": True, "unit": "-",
+                        "description": "apply the rule (false: every run ends at case.t_end)"},
+            "reference_distance": {"type": "number", "minimum": 0.0, "maximum": 50.0, "default": 1.01,
+                                   "unit": "m", "description": "wall distance at which t_end = case.t_end "
+                                   "(Lobovsky et al. 2014 tank: 1.01 m, T = 8 covers the rolling wave)"},
+            "front_speed": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 10.0,
+                            "default": 1.4142, "unit": "1",
+                            "description": "assumed surge-front speed U = u/sqrt(g H); sqrt(2) is a "
+                                           "conservative (slow) value below the Ritter speed 2, so the "
+                                           "extra time is not underestimated"},
+        })
+    metrics = obj(
+        "per-run metrics computed from the filtered signals (solver.post.metrics.run_metrics)",
+        {
+            "impact_sensor": {"type": "string", "pattern": "^P[1-9][0-9]*$", "default": "P1", "unit": "-",
+                              "description": "sensor whose first valid reading above impact_threshold "
+                                             "defines the impact time T_impact"},
+            "impact_threshold": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 10.0,
+                                 "default": 0.1, "unit": "1",
+                                 "description": "non-dimensional pressure P = p/(rho0 g H) that marks "
+                                                "the surge impact at impact_sensor"},
+            "first_peak_drop": {"type": "number", "exclusiveMinimum": 0.0, "exclusiveMaximum": 1.0,
+                                "default": 0.1, "unit": "1",
+                                "description": "the first force peak after impact is the running "
+                                               "maximum of Phi once Phi has dropped by this fraction "
+                                               "below it"},
+            "first_peak_min_fraction": {"type": "number", "minimum": 0.0, "maximum": 1.0,
+                                        "default": 0.2, "unit": "1",
+                                        "description": "a first-peak candidate must reach this fraction "
+                                                       "of the largest force after impact (ignores "
+                                                       "noise wiggles at the very start of the impact)"},
+            "dT": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1.0, "default": 0.005,
+                   "unit": "1",
+                   "description": "step of the common non-dimensional time grid T of the Phi and P "
+                                  "time series in study.nc"},
+        })
+    figures = obj(
+        "study figures (solver.plots.study)",
+        {
+            "tau": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "default": None, "unit": "s",
+                    "description": "filter period used by the single-tau figures (force history, "
+                                   "pressure maps, dx convergence); must be one of sweep.tau; null: "
+                                   "the median of sweep.tau"},
+            "dpi": {"type": "integer", "minimum": 50, "maximum": 600, "default": 120, "unit": "1",
+                    "description": "resolution of the PNG figures (dots per inch)"},
+            "pressure_map_vmax": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "default": None,
+                                  "unit": "1", "description": "upper end of the colour scale of the "
+                                  "P(Y, T) maps; null: the largest filtered P_wall of the runs shown"},
+        })
+    validation = _validation_schema(params, case_props, obj)
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "dambreak-sph parameter study",
+        "description": "Config of the Snakemake parameter study (config/config.yaml). GENERATED by "
+                       "workflow/scripts/make_schema.py from solver.config.PARAMETERS; do not edit "
+                       "by hand.",
+        "type": "object",
+        "additionalProperties": False,
+        "required": ["sweep"],
+        "properties": {
+            "case": {**obj("base case: any solver case key by its leaf name (flat, e.g. 'dx', "
+                           "'alpha'); keys not given take the solver defaults", case_props),
+                     "default": {}},
+            "sweep": obj("lists of values; the cartesian product is run (dx, wall_distance, other case "
+                         "keys: one simulation each; tau: one filtering per simulation)",
+                         sweep_props, required=REQUIRED_SWEEP),
+            "t_end_rule": {**t_end_rule, "default": {}},
+            "metrics": {**metrics, "default": {}},
+            "figures": {**figures, "default": {}},
+            "validation": {**validation, "default": {}},
+            "numba_cache_dir": {"type": ["string", "null"], "minLength": 1, "default": None, "unit": "-",
+                                "description": "NUMBA_CACHE_DIR of the warmup and simulation jobs "
+                                               "(relative to the working directory); null: the "
+                                               "environment's NUMBA_CACHE_DIR if set, else the "
+                                               "project-local .numba_cache; compiled once by the "
+                                               "warmup rule"},
+        },
+    }
+
+
+def _validation_schema(params: Mapping, case_props: Mapping, obj) -> dict:
+    """The ``validation`` part of the schema (target ``snakemake validation``)."""
+    dx_item = {k: v for k, v in param_schema(params["dx"]).items() if k not in ("description", "unit", "default")}
+    tau_item = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1.0}
+    return obj(
+        "validation against Lobovsky et al. (2014) (target `snakemake validation`, not part of the "
+        "default target): the Lobovsky case (column 0.6 x 0.3 m, wall at 1.01 m, T_end = 8, the "
+        "paper's snapshot times) at each validation.dx, filtered at each validation.tau, compared "
+        "with the experiment; a study run with the same case is reused",
+        {
+            "dx": {"type": "array", "minItems": 1, "uniqueItems": True, "items": dx_item,
+                   "default": VALIDATION_DEFAULTS["dx"], "unit": "m",
+                   "description": "initial particle spacings of the validation runs (the paper's "
+                                  "resolution is 0.003 m, 20 000 fluid particles)"},
+            "tau": {"type": "array", "minItems": 1, "uniqueItems": True, "items": tau_item,
+                    "default": VALIDATION_DEFAULTS["tau"], "unit": "s",
+                    "description": "filter periods tau of eq. (8) of the validation; every run is "
+                                   "filtered at all of them (one file), Fig. 3 shows them all"},
+            "figure_tau": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "default": None,
+                           "unit": "s",
+                           "description": "tau of Figs. 2 and 4 and of the per-dx validation table; "
+                                          "must be one of validation.tau; null: the first of "
+                                          "validation.tau"},
+            "case": {**obj("case keys of the validation runs by leaf name: they override the study's "
+                           "base case `case` and the Lobovsky case (column_length 0.6, column_height "
+                           "0.3, wall_distance 1.01 m, t_end 8, snapshot_T 2.48 ... 6.5); keep the "
+                           "geometry for a meaningful comparison", copy.deepcopy(dict(case_props))),
+                     "default": {}},
+        })
+
+
+def schema_yaml(parameters: Mapping | None = None) -> str:
+    import yaml
+
+    header = ("# GENERATED by workflow/scripts/make_schema.py from solver.config.PARAMETERS.\n"
+              "# Do not edit by hand: run `python workflow/scripts/make_schema.py`.\n")
+    return header + yaml.safe_dump(config_schema(parameters), sort_keys=False, width=100,
+                                   allow_unicode=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# config validation (clear, one-line messages that name the key)
+# ---------------------------------------------------------------------------------------------
+_NUMBER_LIKE = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+
+
+def _where(path) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "<top level>"
+
+
+def _schema_at(schema: dict, path) -> dict:
+    s = schema
+    for part in path:
+        if isinstance(part, int):
+            s = s.get("items", {})
+        else:
+            s = s.get("properties", {}).get(part, {})
+    return s
+
+
+def fill_defaults(config: dict, schema: dict) -> dict:
+    """Fill missing keys with their schema defaults (not inside ``case``: the solver defaults
+    apply there, and not optional sweep keys)."""
+    out = dict(config)
+    for key, sub in schema.get("properties", {}).items():
+        if key == "case":
+            out.setdefault("case", {})
+            continue
+        if key not in out and "default" in sub:
+            out[key] = copy.deepcopy(sub["default"])
+        if sub.get("type") == "object" and isinstance(out.get(key), dict) and key != "sweep":
+            out[key] = fill_defaults(out[key], sub)
+    return out
+
+
+def check_config(config: Mapping, schema: dict) -> dict:
+    """Validate ``config`` against ``schema``; return a copy with defaults filled in.
+
+    Raises :class:`StudyConfigError` with a one-line message naming the key for: unknown
+    keys (with a "did you mean"), wrong types (and the YAML pitfall ``1e-3`` read as a
+    string), values out of range, empty lists. (A key both in ``case`` and ``sweep`` is
+    allowed: the swept values override the base case.)
+    """
+    import jsonschema
+
+    if not isinstance(config, Mapping):
+        raise StudyConfigError("the config must be a mapping of keys (case, sweep, ...)")
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(dict(config)), key=lambda e: (len(e.absolute_path),
+                                                                         list(map(str, e.absolute_path))))
+    if errors:
+        raise StudyConfigError(_message(errors[0], schema))
+    return fill_defaults(dict(config), schema)
+
+
+def _message(err, schema) -> str:
+    path = list(err.absolute_path)
+    where = _where(path)
+    val = err.instance
+    sub = _schema_at(schema, path)
+    unit = sub.get("unit")
+    info = f" [{unit}]" if unit not in (None, "-") else ""
+    if err.validator == "additionalProperties":
+        allowed = sorted(_schema_at(schema, path).get("properties", {}))
+        extra = sorted(set(val) - set(allowed)) if isinstance(val, Mapping) else []
+        key = extra[0] if extra else "?"
+        full = f"{where}.{key}" if path else key
+        close = difflib.get_close_matches(str(key), allowed, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        return f"unknown config key '{full}'{hint} (allowed under {where}: {', '.join(allowed)})"
+    if err.validator == "type":
+        want = err.validator_value
+        want = " or ".join(want) if isinstance(want, list) else want
+        if isinstance(val, str) and _NUMBER_LIKE.match(val.strip()) and (
+                "number" in str(err.validator_value) or "integer" in str(err.validator_value)):
+            return (f"config key '{where}' = '{val}' is a string, not a number: YAML reads exponent "
+                    f"numbers without a decimal point (like 1e-3) as text; write 1.0e-3{info}")
+        return f"config key '{where}' must be of type {want}, got {type(val).__name__} {val!r}{info}"
+    if err.validator in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
+        op = {"minimum": ">=", "maximum": "<=", "exclusiveMinimum": ">",
+              "exclusiveMaximum": "<"}[err.validator]
+        return (f"config key '{where}' = {val!r} is out of range: must be {op} {err.validator_value}"
+                f"{info}")
+    if err.validator == "minItems":
+        return f"config key '{where}' must be a non-empty list, got {val!r}{info}"
+    if err.validator == "uniqueItems":
+        return f"config key '{where}' lists a value twice: {val!r}"
+    if err.validator == "required":
+        return f"config key '{where}' misses required key: {err.message}"
+    return f"config key '{where}': {err.message}"
+
+
+def load_schema(path) -> dict:
+    """The config schema at ``path`` (the workflow passes ``workflow/schemas/config.schema.yaml``)."""
+    import yaml
+
+    with open(path) as fh:
+        return yaml.safe_load(fh)
+
+
+# ---------------------------------------------------------------------------------------------
+# generated documentation (README.md, config/README.md): tables that cannot drift
+# ---------------------------------------------------------------------------------------------
+def _cell(value) -> str:
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in value) + "]"
+    if value is None:
+        return "null"
+    return str(value).replace("|", "\\|")
+
+
+def _allowed(p) -> str:
+    parts = []
+    if p.minimum is not None:
+        parts.append(f">= {p.minimum:g}")
+    if p.exclusive_minimum is not None:
+        parts.append(f"> {p.exclusive_minimum:g}")
+    if p.maximum is not None:
+        parts.append(f"<= {p.maximum:g}")
+    if p.exclusive_maximum is not None:
+        parts.append(f"< {p.exclusive_maximum:g}")
+    return " and ".join(parts)
+
+
+def case_parameter_table(parameters: Mapping | None = None) -> str:
+    """Markdown table of every case parameter (README "Case configuration"), from PARAMETERS."""
+    params = dict(parameters if parameters is not None else _parameters())
+    rows = ["| key | group | default | unit | allowed | description |", "|---|---|---|---|---|---|"]
+    for name, p in params.items():
+        rows.append(f"| `{name}` | {p.group} | {_cell(p.default)} | {p.unit} | {_allowed(p)} | "
+                    f"{_cell(p.description)} |")
+    return "\n".join(rows)
+
+
+def study_key_table(schema: Mapping | None = None) -> str:
+    """Markdown table of the study config's own keys (config/README.md), from the schema: every
+    key outside ``case``/``sweep`` with its default, unit and description."""
+    schema = schema if schema is not None else config_schema()
+    rows = ["| key | default | unit | description |", "|---|---|---|---|"]
+
+    def walk(props, prefix):
+        for key, sub in props.items():
+            if prefix == "" and key in ("case", "sweep"):
+                continue
+            if prefix == "validation." and key == "case":
+                continue
+            name = prefix + key
+            if sub.get("type") == "object" and "properties" in sub:
+                walk(sub["properties"], name + ".")
+                continue
+            rows.append(f"| `{name}` | {_cell(sub.get('default'))} | {sub.get('unit', '-')} | "
+                        f"{_cell(sub.get('description', ''))} |")
+
+    walk(schema["properties"], "")
+    return "\n".join(rows)
+
+
+def replace_block(text: str, name: str, content: str) -> str:
+    """Replace the text between ``<!-- name:begin -->`` and ``<!-- name:end -->`` markers."""
+    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+    i, j = text.find(begin), text.find(end)
+    if i < 0 or j < i:
+        raise ValueError(f"markers {begin} ... {end} not found")
+    return text[: i + len(begin)] + "\n" + content.strip() + "\n" + text[j:]

@@ -1,0 +1,319 @@
+"""The expanded sweep: run ids, flat cases, the t_end rule, the validation runs.
+
+Study configuration (``config/config.yaml``; keys and defaults in the workflow's schema, generated
+from :data:`solver.config.PARAMETERS` by :mod:`solver.study.schema`):
+
+``case``
+    the base case, **flat leaf names** of the solver's case config (``dx``, ``alpha``,
+    ``t_end`` ... ; ``solver.config.resolve_key`` maps a leaf to its dotted path).
+``sweep``
+    lists; ``dx`` [m], ``wall_distance`` [m] and ``tau`` [s] are required, any other scalar
+    case key may be listed too. The cartesian product is run: one simulation per
+    combination of the case keys, one filtering per (simulation, tau).
+``t_end_rule``
+    the end time of each run grows with the wall distance (see :func:`t_end_for`) unless
+    ``t_end`` is swept or the rule is disabled.
+
+Depends on :mod:`solver.config` only (no simulation, no post-processing imports).
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from ..config import LOBOVSKY_CASE, PARAMETERS
+from .schema import REQUIRED_SWEEP, VALIDATION_DEFAULTS, StudyConfigError
+
+#: Order of the run dimensions in directory names and in study.nc (others follow, sorted).
+LEADING_RUN_DIMS = ("dx", "wall_distance")
+
+
+def _parameters():
+    return PARAMETERS
+
+
+def format_value(value) -> str:
+    """Stable text of a swept value for directory names (``dx~0.006``).
+
+    Floats use the shortest round-trip positional form without exponent or trailing zeros
+    (0.006 -> '0.006', 1.0 -> '1', 1e-5 -> '0.00001'), so 0.0060 and 6e-3 name the same run.
+    """
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        if not math.isfinite(v):
+            raise ValueError(f"cannot name a non-finite value {v!r}")
+        text = np.format_float_positional(v, trim="-")
+        return "0" if text in ("-0", "0") else text
+    return str(value)
+
+
+def run_id(values: Mapping[str, Any], dims: Sequence[str]) -> str:
+    """Directory name of one run: ``dx~0.006/wall_distance~1.01[/key~value...]``."""
+    return "/".join(f"{d}~{format_value(values[d])}" for d in dims)
+
+
+def t_end_for(wall_distance: float, column_height: float, t_end_ref: float = 8.0,
+              reference_distance: float = 1.01, front_speed: float = math.sqrt(2.0)) -> float:
+    """Non-dimensional end time of a run with the downstream wall at ``wall_distance`` [m].
+
+    The Lobovský tank (wall 1.01 m from the column) needs T = 8 to show the rolling-wave
+    impact (paper Figs. 3-4, T ~ 6-6.5). A wall farther away is hit later by the extra
+    travel time of the surge front, (L - L_ref)/H in units of H, at the non-dimensional
+    front speed U = u/sqrt(gH) (default sqrt(2), deliberately below the Ritter value 2 so
+    the extra time is not underestimated):
+
+        t_end(L) = t_end_ref + (L - L_ref) / H / U     (rounded to 1e-4)
+
+    For L < L_ref the end time shrinks by the same rule (never below half of t_end_ref).
+    """
+    t = t_end_ref + (wall_distance - reference_distance) / column_height / front_speed
+    return round(max(t, 0.5 * t_end_ref), 4)
+
+
+# ---------------------------------------------------------------------------------------------
+# the study (expanded sweep)
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class Study:
+    """The expanded sweep: run ids -> flat case dicts, taus, dims."""
+
+    config: dict
+    run_dims: list[str]
+    taus: list[float]
+    runs: dict[str, dict] = field(default_factory=dict)     # run id -> flat case (resolved)
+    run_values: dict[str, dict] = field(default_factory=dict)  # run id -> swept values
+
+    @classmethod
+    def from_config(cls, config: Mapping, check_cases: bool = True) -> "Study":
+        cfg = dict(config)
+        sweep = dict(cfg["sweep"])
+        base = dict(cfg.get("case") or {})
+        others = sorted(k for k in sweep if k not in REQUIRED_SWEEP)
+        run_dims = [*LEADING_RUN_DIMS, *others]
+        params = _parameters()
+        taus = [float(t) for t in sweep["tau"]]
+        study = cls(config=cfg, run_dims=run_dims, taus=taus)
+        seen: dict[str, str] = {}
+        for combo in itertools.product(*(sweep[d] for d in run_dims)):
+            values = {d: _canonical(params[d], v) for d, v in zip(run_dims, combo)}
+            case = {**base, **values}
+            rule = cfg.get("t_end_rule") or {}
+            if "t_end" not in sweep and rule.get("enabled", True):
+                h = float(case.get("column_height", params["column_height"].default))
+                case["t_end"] = t_end_for(
+                    values["wall_distance"], h,
+                    float(case.get("t_end", params["t_end"].default)),
+                    float(rule.get("reference_distance", 1.01)),
+                    float(rule.get("front_speed", math.sqrt(2.0))))
+            rid = run_id(values, run_dims)
+            if rid in seen:
+                raise StudyConfigError(f"sweep values {values} and {seen[rid]} give the same run "
+                                       f"directory '{rid}'")
+            seen[rid] = str(values)
+            if check_cases:
+                case = resolve_case(case, where=rid)
+            study.runs[rid] = case
+            study.run_values[rid] = values
+        ftau = (cfg.get("figures") or {}).get("tau")
+        if ftau is not None and not any(math.isclose(float(ftau), t, rel_tol=1e-9) for t in taus):
+            raise StudyConfigError(f"config key 'figures.tau' = {ftau} must be one of sweep.tau {taus}")
+        return study
+
+    # -- names ---------------------------------------------------------------------------------
+    @property
+    def run_ids(self) -> list[str]:
+        return list(self.runs)
+
+    @property
+    def tau_ids(self) -> list[str]:
+        return [format_value(t) for t in self.taus]
+
+    def tau_value(self, tau_id: str) -> float:
+        for t in self.taus:
+            if format_value(t) == tau_id:
+                return t
+        raise KeyError(tau_id)
+
+    @property
+    def figure_tau(self) -> float:
+        t = (self.config.get("figures") or {}).get("tau")
+        if t is None:
+            t = float(np.sort(self.taus)[(len(self.taus) - 1) // 2])
+        return float(t)
+
+    def group_of(self, rid: str) -> str:
+        """Run id without its wall_distance part (one pressure-map figure per group)."""
+        vals = self.run_values[rid]
+        return run_id(vals, [d for d in self.run_dims if d != "wall_distance"])
+
+    @property
+    def groups(self) -> list[str]:
+        return list(dict.fromkeys(self.group_of(r) for r in self.runs))
+
+    def runs_in_group(self, group: str) -> list[str]:
+        return [r for r in self.runs if self.group_of(r) == group]
+
+    def group_runs(self, file_name: str) -> list[str]:
+        """Runs of the pressure-map figure ``pressure_maps/<file_name>.png`` (one per distance)."""
+        return self.runs_in_group(group_from_file_name(self, file_name))
+
+    def group_labels(self, file_name: str) -> list[str]:
+        return [f"L = {self.run_values[r]['wall_distance']:g} m" for r in self.group_runs(file_name)]
+
+    def group_title(self, file_name: str) -> str:
+        """'dx~0.012_alpha~0.02' -> 'dx = 0.012, alpha = 0.02'."""
+        group = group_from_file_name(self, file_name)
+        return ", ".join(part.replace("~", " = ") for part in group.split("/"))
+
+    def nested_case(self, rid: str) -> dict:
+        return nested_case(self.runs[rid])
+
+    @property
+    def numba_cache_dir(self) -> str:
+        """config numba_cache_dir, else $NUMBA_CACHE_DIR, else '.numba_cache'."""
+        return self.config.get("numba_cache_dir") or os.environ.get("NUMBA_CACHE_DIR") or ".numba_cache"
+
+    def max_t_end(self) -> float:
+        return max(float(c.get("t_end", 8.0)) for c in self.runs.values())
+
+
+def _canonical(p, value):
+    return int(value) if p.kind == "int" else float(value)
+
+
+def resolve_case(flat: Mapping, where: str = "case") -> dict:
+    """Validate a flat case with the solver (``Case.from_dict``) and return its flat form.
+
+    The solver's cross-key checks (e.g. at least 10 particles across the column) then fail at
+    parse time with the solver's message, prefixed with the run it concerns.
+    """
+    from solver.config import Case, ConfigError
+
+    try:
+        case = Case.from_dict(dict(flat))
+    except ConfigError as err:
+        raise StudyConfigError(f"run {where}: {err}") from None
+    return case.flat()
+
+
+def nested_case(flat: Mapping) -> dict:
+    """Flat leaf names -> the solver's nested groups (the case YAML of a run)."""
+    params = _parameters()
+    out: dict[str, dict] = {}
+    for key, val in flat.items():
+        out.setdefault(params[key].group, {})[key] = list(val) if isinstance(val, tuple) else val
+    return out
+
+
+def group_file_name(group: str) -> str:
+    """File name (no '/') of a run group: 'dx~0.012/alpha~0.02' -> 'dx~0.012_alpha~0.02'."""
+    return group.replace("/", "_")
+
+
+def group_from_file_name(study: "Study", name: str) -> str:
+    for g in study.groups:
+        if group_file_name(g) == name:
+            return g
+    raise KeyError(name)
+
+
+@dataclass
+class Validation:
+    """The validation runs: dx id -> flat resolved case, and where each run file comes from.
+
+    The case of each run is ``{**config.case, **LOBOVSKY_CASE, **config.validation.case,
+    "dx": dx}``. When the study (``study``) has a run with exactly this resolved case (e.g. the
+    default study's ``dx~0.012/wall_distance~1.01``), the validation reads that study run
+    (:meth:`study_run` names it) instead of simulating again; otherwise the validation simulates
+    it itself (rule validation_simulate). File paths are the workflow's (``common.smk``).
+    """
+
+    taus: list[float]
+    figure_tau: float
+    cases: dict[str, dict] = field(default_factory=dict)        # dx id -> flat resolved case
+    study_runs: dict[str, str | None] = field(default_factory=dict)  # dx id -> reused study run id
+
+    @classmethod
+    def from_config(cls, config: Mapping, study: "Study | None" = None, check_cases: bool = True) -> "Validation":
+        cfg = dict(config.get("validation") or {})
+        dxs = [float(v) for v in cfg.get("dx", VALIDATION_DEFAULTS["dx"])]
+        taus = [float(t) for t in cfg.get("tau", VALIDATION_DEFAULTS["tau"])]
+        ftau = cfg.get("figure_tau")
+        if ftau is None:
+            ftau = taus[0]
+        elif not any(math.isclose(float(ftau), t, rel_tol=1e-9) for t in taus):
+            raise StudyConfigError(f"config key 'validation.figure_tau' = {ftau} must be one of "
+                                   f"validation.tau {taus}")
+        out = cls(taus=taus, figure_tau=float(ftau))
+        base = {**dict(config.get("case") or {}), **copy.deepcopy(LOBOVSKY_CASE), **dict(cfg.get("case") or {})}
+        for dx in dxs:
+            vid = format_value(dx)
+            if vid in out.cases:
+                raise StudyConfigError(f"config key 'validation.dx' names dx~{vid} twice")
+            case = {**base, "dx": dx}
+            if check_cases:
+                case = resolve_case(case, where=f"validation dx~{vid}")
+            out.cases[vid] = case
+            out.study_runs[vid] = _matching_study_run(case, study) if check_cases else None
+        return out
+
+    @property
+    def dx_ids(self) -> list[str]:
+        return list(self.cases)
+
+    def dx_value(self, vid: str) -> float:
+        return float(self.cases[vid]["dx"])
+
+    @property
+    def tau_ids(self) -> list[str]:
+        return [format_value(t) for t in self.taus]
+
+    @property
+    def own_ids(self) -> list[str]:
+        """dx ids simulated by the validation itself (no study run with the same case)."""
+        return [v for v in self.cases if self.study_runs[v] is None]
+
+    def study_run(self, vid: str) -> str | None:
+        """The study's run id that the validation run ``vid`` reuses (None: it has its own)."""
+        return self.study_runs[vid]
+
+    def nested_case(self, vid: str) -> dict:
+        return nested_case(self.cases[vid])
+
+    def snapshot_T(self) -> list[float]:
+        """The snapshot times T of every validation run (the solver keeps those <= t_end, sorted);
+        the same for all dx (only dx differs between the runs)."""
+        times = []
+        for case in self.cases.values():
+            t = sorted(float(v) for v in case.get("snapshot_T", LOBOVSKY_CASE["snapshot_T"])
+                       if float(v) <= float(case.get("t_end", 8.0)))
+            if times and t != times:
+                raise StudyConfigError("the validation runs must share snapshot_T and t_end")
+            times = t
+        return times
+
+    def snapshot_names(self) -> list[str]:
+        """File names of the snapshot figures (paper Figs. 5-9): snapshot_<i>_T<T>.png."""
+        return [f"snapshot_{i}_T{format_value(t)}.png" for i, t in enumerate(self.snapshot_T())]
+
+
+def _matching_study_run(case: Mapping, study: "Study | None") -> str | None:
+    """The study's run id with exactly this resolved flat case, else None."""
+    if study is None:
+        return None
+    try:
+        rid = run_id(case, study.run_dims)
+    except KeyError:
+        return None
+    return rid if rid in study.runs and study.runs[rid] == dict(case) else None

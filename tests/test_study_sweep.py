@@ -1,0 +1,154 @@
+"""solver.study.sweep: run ids, the t_end rule, the expanded sweep, the validation runs."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from solver import study as S
+
+# ---------------------------------------------------------------------------------------------
+# naming
+# ---------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("value, text", [(0.006, "0.006"), (0.0060, "0.006"), (6e-3, "0.006"), (1.01, "1.01"),
+                                         (1.0, "1"), (1, "1"), (1e-5, "0.00001"), (0.1 + 0.2, "0.30000000000000004"),
+                                         (40, "40"), (np.float64(0.0085), "0.0085")])
+def test_format_value_is_stable(value, text):
+    assert S.format_value(value) == text
+
+
+def test_run_id():
+    assert S.run_id({"dx": 0.006, "wall_distance": 1.01}, ["dx", "wall_distance"]) == "dx~0.006/wall_distance~1.01"
+
+
+# ---------------------------------------------------------------------------------------------
+# t_end rule
+# ---------------------------------------------------------------------------------------------
+def test_t_end_rule():
+    assert S.t_end_for(1.01, 0.3) == 8.0
+    far = S.t_end_for(2.0, 0.3)
+    assert far == pytest.approx(8 + 0.99 / 0.3 / math.sqrt(2), abs=1e-4)
+    assert S.t_end_for(0.8, 0.3) < 8.0
+    assert S.t_end_for(0.0, 0.3, t_end_ref=1.0) == 0.5  # floor: half the reference time
+
+
+def _config(**sweep):
+    cfg = {"case": {}, "sweep": {"dx": [0.012, 0.0085], "wall_distance": [0.8, 1.01, 1.6], "tau": [0.001, 0.002]}}
+    cfg["sweep"].update(sweep)
+    return S.check_config(cfg, S.config_schema())
+
+
+def test_study_expansion_and_t_end():
+    st = S.Study.from_config(_config())
+    assert len(st.runs) == 6
+    assert st.run_ids[0] == "dx~0.012/wall_distance~0.8"
+    assert st.runs["dx~0.012/wall_distance~1.01"]["t_end"] == 8.0
+    assert st.runs["dx~0.012/wall_distance~1.6"]["t_end"] > 8.0
+    assert st.runs["dx~0.012/wall_distance~1.6"]["dx"] == 0.012
+    assert st.tau_ids == ["0.001", "0.002"]
+    assert st.figure_tau == 0.001  # median (lower) of two
+    assert st.groups == ["dx~0.012", "dx~0.0085"]
+    assert st.nested_case("dx~0.012/wall_distance~0.8")["geometry"]["wall_distance"] == 0.8
+
+
+def test_study_t_end_swept_is_explicit():
+    st = S.Study.from_config(_config(t_end=[3.5]))
+    assert st.run_dims == ["dx", "wall_distance", "t_end"]
+    assert {c["t_end"] for c in st.runs.values()} == {3.5}
+    assert "dx~0.012/wall_distance~1.6/t_end~3.5" in st.runs
+
+
+def test_study_other_swept_key_and_rule_disabled():
+    cfg = _config(alpha=[0.02, 0.05])
+    cfg["t_end_rule"]["enabled"] = False
+    st = S.Study.from_config(cfg)
+    assert len(st.runs) == 12
+    assert {c["t_end"] for c in st.runs.values()} == {8.0}
+    assert st.group_of("dx~0.012/wall_distance~0.8/alpha~0.05") == "dx~0.012/alpha~0.05"
+    assert st.group_title("dx~0.012_alpha~0.05") == "dx = 0.012, alpha = 0.05"
+    assert st.group_labels("dx~0.012_alpha~0.05") == ["L = 0.8 m", "L = 1.01 m", "L = 1.6 m"]
+
+
+def test_study_rejects_solver_cross_check():
+    with pytest.raises(S.StudyConfigError, match="dx"):
+        S.Study.from_config(_config(dx=[0.05]))  # < 10 particles across H
+
+
+def test_figure_tau_must_be_swept():
+    cfg = _config()
+    cfg["figures"]["tau"] = 0.003
+    with pytest.raises(S.StudyConfigError, match="figures.tau"):
+        S.Study.from_config(cfg)
+
+
+# ---------------------------------------------------------------------------------------------
+# validation against Lobovsky et al. (2014): runs, reuse of study runs, the summary
+# ---------------------------------------------------------------------------------------------
+def _vconfig(validation=None, case=None, **sweep):
+    cfg = {"case": case or {}, "sweep": {"dx": [0.012, 0.0085], "wall_distance": [0.8, 1.01], "tau": [0.002]},
+           "validation": validation or {}}
+    cfg["sweep"].update(sweep)
+    return S.check_config(cfg, S.config_schema())
+
+
+def test_validation_defaults_and_reuse_of_study_runs():
+    cfg = _vconfig()
+    assert cfg["validation"]["dx"] == [0.012, 0.006, 0.003] and cfg["validation"]["tau"] == [0.002]
+    assert cfg["validation"]["case"] == {}  # never filled with solver defaults
+    st = S.Study.from_config(cfg)
+    v = S.Validation.from_config(cfg, st)
+    assert v.dx_ids == ["0.012", "0.006", "0.003"] and v.figure_tau == 0.002
+    # the study's dx~0.012/wall_distance~1.01 run is the Lobovsky case: reused, not simulated again
+    assert v.study_runs["0.012"] == "dx~0.012/wall_distance~1.01"
+    assert v.study_run("0.012") == "dx~0.012/wall_distance~1.01"
+    assert v.own_ids == ["0.006", "0.003"]
+    assert v.study_run("0.003") is None
+    case = v.cases["0.003"]
+    assert (case["column_length"], case["column_height"], case["wall_distance"], case["t_end"]) == (0.6, 0.3, 1.01, 8.0)
+    assert v.snapshot_T() == [2.48, 2.8, 4.6, 5.75, 6.5]  # the paper's Figs. 5-9, kept in the run file
+    assert v.snapshot_names()[0] == "snapshot_0_T2.48.png" and len(v.snapshot_names()) == 5
+    assert v.nested_case("0.003")["geometry"]["dx"] == 0.003
+
+
+def test_validation_case_layers():
+    # the study's base case (numerics) is inherited, the Lobovsky geometry and t_end are forced,
+    # validation.case overrides both
+    cfg = _vconfig(case={"alpha": 0.05, "t_end": 3.0, "wall_distance": 2.0},
+                   validation={"dx": [0.012], "case": {"t_end": 3.5, "snapshot_T": [2.48, 2.8, 4.6]}})
+    v = S.Validation.from_config(cfg, S.Study.from_config(cfg))
+    case = v.cases["0.012"]
+    assert case["alpha"] == 0.05 and case["wall_distance"] == 1.01 and case["t_end"] == 3.5
+    assert v.snapshot_T() == [2.48, 2.8]  # T <= t_end only, like the solver
+    assert v.own_ids == ["0.012"]  # the study's run has another case (t_end 3, snapshots)
+
+
+def test_validation_reuse_with_other_swept_key():
+    cfg = _vconfig(case={"alpha": 0.05}, alpha=[0.02, 0.05], validation={"dx": [0.0085]})
+    v = S.Validation.from_config(cfg, S.Study.from_config(cfg))
+    assert v.study_runs["0.0085"] == "dx~0.0085/wall_distance~1.01/alpha~0.05"
+    cfg = _vconfig(case={"alpha": 0.03}, alpha=[0.02, 0.05], validation={"dx": [0.0085]})
+    assert S.Validation.from_config(cfg, S.Study.from_config(cfg)).own_ids == ["0.0085"]
+
+
+@pytest.mark.parametrize("validation, needle", [
+    ({"tau": [0.002], "figure_tau": 0.004}, "validation.figure_tau"),
+    ({"dx": [0.05]}, "validation dx~0.05"),
+])
+def test_validation_config_errors(validation, needle):
+    cfg = _vconfig(validation=validation)
+    with pytest.raises(S.StudyConfigError, match=needle.replace(".", r"\.")):
+        S.Validation.from_config(cfg, S.Study.from_config(cfg))
+
+
+def test_validation_schema_errors():
+    with pytest.raises(S.StudyConfigError, match=r"validation\.dxx"):
+        _vconfig(validation={"dxx": [0.01]})
+    with pytest.raises(S.StudyConfigError, match=r"validation\.case\.alpah.*did you mean 'alpha'"):
+        _vconfig(validation={"case": {"alpah": 0.1}})
+    with pytest.raises(S.StudyConfigError, match=r"validation\.tau\[0\]"):
+        _vconfig(validation={"tau": ["1e-3"]})
+
+
