@@ -83,3 +83,20 @@ def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, h, g, rho0, c0, gamma):
             uw[k] = vt * txw[k]; vw[k] = vt * tyw[k]
     rhow = rho0 * (1 + gamma * pw / (c0**2 * rho0)) ** (1 / gamma)
     return uw, vw, rhow, pw
+
+
+def wall_pair_force(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, on_wall, vol_w, h, c0, alpha, beta):
+    """-sum_i m_i sum_{j on the wall} a_ij,x of eq. (3) (Monaghan Pi as in rates), all pairs."""
+    sel_w = np.asarray(on_wall, bool)
+    XW, YW, UW, VW, RW, PW = xw[sel_w], yw[sel_w], uw[sel_w], vw[sel_w], rhow[sel_w], pw[sel_w]
+    total = 0.0
+    for i in range(x.size):
+        rx = x[i] - XW; ry = y[i] - YW; r2 = rx**2 + ry**2
+        sel = r2 < (SUPPORT * h) ** 2
+        gx, _ = grad_w(rx[sel], ry[sel], h)
+        vr = (u[i] - UW[sel]) * rx[sel] + (v[i] - VW[sel]) * ry[sel]
+        mu = h * vr / (r2[sel] + 0.01 * h * h)
+        pi = np.where(vr < 0, (-alpha * c0 * mu + beta * mu**2) * 0.5 * (1 / rho[i] + 1 / RW[sel]), 0.0)
+        f = -RW[sel] * vol_w * (PW[sel] / RW[sel] ** 2 + p[i] / rho[i] ** 2 + pi)
+        total -= m[i] * np.sum(f * gx)
+    return total

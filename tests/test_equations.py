@@ -13,7 +13,17 @@ from solver.sph.neighbours import SKIN_FACTOR, Grid, VerletLists
 @pytest.fixture(scope="module")
 def state():
     """A small tank with a perturbed fluid state, arrays sorted by cell as in the solver."""
-    case = Case.from_dict({"geometry": {"dx": 0.03, "column_length": 0.3, "wall_distance": 0.09,
+    return _state(0.09)
+
+
+@pytest.fixture(scope="module")
+def state_at_wall():
+    """The same with the column against the downstream wall (wall_distance 0)."""
+    return _state(0.0)
+
+
+def _state(wall_distance):
+    case = Case.from_dict({"geometry": {"dx": 0.03, "column_length": 0.3, "wall_distance": wall_distance,
                                         "tank_height": 0.45}})
     P = geometry.build(case)
     rng = np.random.default_rng(7)
@@ -152,3 +162,50 @@ def test_momentum_conserved_without_gravity_and_walls():
         x, y, u, v, rho = new
     p1 = np.array([np.sum(m * u), np.sum(m * v)])
     np.testing.assert_allclose(p1, p0, atol=1e-12 * scale)
+
+
+# ---------------------------------------------------------------------------------------------
+# the pair force on the downstream wall (solver.sph.wallforce)
+# ---------------------------------------------------------------------------------------------
+def _pair_force_args(s, on_wall, alpha=0.1, beta=0.05):
+    c = s["case"]
+    _, _, nbrw, cntw = s["lists"].fluid_args
+    return (s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], s["m"], s["xw"], s["yw"], s["uw"], s["vw"],
+            s["rhow"], s["pw"], nbrw, cntw, on_wall, s["P"].vol_w, s["P"].h, c.c0, alpha, beta)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_wall_pair_force_matches_reference(state_at_wall, compiled):
+    from solver.sph import wallforce
+
+    s = state_at_wall
+    on_wall = wallforce.downstream_wall(s["xw"], s["P"].x_wall)
+    assert 0 < on_wall.sum() < on_wall.size
+    fn = wallforce.wall_pair_force if compiled else wallforce.wall_pair_force.py_func
+    buf = np.empty(s["x"].size)
+    F = fn(*_pair_force_args(s, on_wall), buf)
+    args = _pair_force_args(s, on_wall)
+    F_ref = ref.wall_pair_force(*args[:13], on_wall, *args[16:])
+    assert F == pytest.approx(F_ref, rel=1e-10)
+    assert F == pytest.approx(buf.sum(), rel=1e-12)
+    assert F > 0  # the water pushes the downstream wall outwards (+x)
+
+
+def test_pair_force_of_all_walls_is_the_fluids_momentum_change(state_at_wall):
+    """Newton's third law with the real momentum equation: fluid-fluid pair terms cancel in
+    sum_i m_i a_i, so sum_i m_i acc_x,i (eq. 3 from fluid_rates) = -F_pair over every wall particle."""
+    from solver.sph import wallforce
+
+    s = state_at_wall
+    c, ph = s["case"], s["case"].physics
+    n = s["x"].size
+    ax, ay, dr, vis = (np.empty(n) for _ in range(4))
+    nbr, cnt, nbrw, cntw = s["lists"].fluid_args
+    equations.fluid_rates(s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], nbr, cnt, s["xw"], s["yw"],
+                          s["uw"], s["vw"], s["rhow"], s["pw"], nbrw, cntw, s["m"], s["P"].vol_w, s["P"].h,
+                          c.c0, 0.1, 0.05, ph.delta, ph.g, ax, ay, dr, vis)
+    everywhere = np.ones(s["xw"].size, np.bool_)
+    F_all = wallforce.wall_pair_force(*_pair_force_args(s, everywhere), np.empty(n))
+    momentum_x = float(np.sum(s["m"] * ax))
+    assert momentum_x == pytest.approx(-F_all, rel=1e-9, abs=1e-9 * np.sum(s["m"] * np.abs(ax)))
+    assert abs(F_all) > 1e-6 * np.sum(s["m"] * np.abs(ax))  # the state is not in equilibrium

@@ -49,6 +49,21 @@ def test_hydrostatic_sensors_and_force_raw_and_filtered(hydro):
     assert np.all(np.isfinite(ds["P"].where(late, 0.0).values))
 
 
+def test_hydrostatic_pair_force_is_one_within_one_percent(hydro):
+    """The pair force (momentum exchange with the wall's dummy particles, no sensors) of a column
+    at rest against the wall: Phi_pair = 1 within 1 %, raw and filtered, and steady."""
+    case, ds = hydro
+    late = ds["T"] > 2.0
+    phi = ds["Phi_pair"].where(late, drop=True)
+    assert float(phi.mean()) == pytest.approx(1.0, abs=0.01)
+    assert float(phi.std()) < 0.01
+    f = filter_run(ds, [0.01 * case.time_scale])
+    assert float(f["Phi_pair"].isel(tau=0).where(late).mean()) == pytest.approx(1.0, abs=0.01)
+    force = ds["force_pair"].where(late, drop=True)
+    rho0, g, H = case.physics.rho0, case.physics.g, case.geometry.column_height
+    np.testing.assert_allclose(2 * force / (rho0 * g * H * H), phi, rtol=1e-12)
+
+
 def _energy(case, ds, k):
     ph = case.physics
     m = geometry.build(case).mass

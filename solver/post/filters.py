@@ -38,6 +38,8 @@ SUPPORT = 3.0
 
 #: Run-file variables filtered by :func:`filter_run` (docs/data-model.md, "Filtered file").
 FILTERED_VARIABLES = ("p_sensor", "P", "p_wall", "P_wall", "force", "Phi")
+#: Filtered as well when the run file has them (the pair force, solver.sph.wallforce).
+OPTIONAL_FILTERED_VARIABLES = ("force_pair", "Phi_pair")
 #: Run-file variables copied unfiltered into the filtered file.
 COPIED_VARIABLES = ("n_sensor", "front_x", "column_height_left")
 
@@ -232,7 +234,7 @@ def filter_run(ds: xr.Dataset, taus) -> xr.Dataset:
                         {"units": "1", "long_name": "non-dimensional time-filter period tau*sqrt(g/H) (eq. 10)"})
 
     out = xr.Dataset(attrs=dict(ds.attrs))
-    for name in FILTERED_VARIABLES:
+    for name in (*FILTERED_VARIABLES, *(v for v in OPTIONAL_FILTERED_VARIABLES if v in ds.data_vars)):
         var = ds[name]
         if "time" not in var.dims:
             raise ValueError(f"ds[{name!r}] has no 'time' dimension")

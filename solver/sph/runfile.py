@@ -58,6 +58,11 @@ def run_dataset(case, parts, s, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> xr.Dat
         force=_var("time", force, "N m-1", "total force on the downstream wall per unit depth, eq. (9)"),
         Phi=_var("time", 2.0 * force / (rho0 * g * H * H), "1",
                  "non-dimensional force Phi = 2F/(rho0 g H^2), eq. (13)"),
+        force_pair=_var("time", np.asarray(s.force_pair), "N m-1",
+                        "force of the fluid on the downstream wall per unit depth from the fluid-wall "
+                        "pair terms of the momentum equation, eq. (3) (no sensors, no threshold)"),
+        Phi_pair=_var("time", 2.0 * np.asarray(s.force_pair) / (rho0 * g * H * H), "1",
+                      "non-dimensional pair force Phi_pair = 2 F_pair/(rho0 g H^2)"),
         front_x=_var("time", np.asarray(s.front_x), "m", "surge-front position from the upstream wall"),
         column_height_left=_var("time", np.asarray(s.column_height_left), "m",
                                 "residual column height at the upstream wall"),

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import xarray as xr
 
-from . import boundary, eos, equations, geometry, integrator, sensors
+from . import boundary, eos, equations, geometry, integrator, sensors, wallforce
 from ..config import Case
 from .kernel import SUPPORT
 from .neighbours import SKIN_FACTOR, Grid, VerletLists
@@ -38,6 +38,7 @@ class _Series:
     n_sensor: list = field(default_factory=list)
     p_wall: list = field(default_factory=list)
     n_wall: list = field(default_factory=list)
+    force_pair: list = field(default_factory=list)
     front_x: list = field(default_factory=list)
     column_height_left: list = field(default_factory=list)
     snapshots: list = field(default_factory=list)
@@ -105,6 +106,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     txw, tyw = parts.txw[order_w], parts.tyw[order_w]
     nw = xw.size
     uw, vw, rhow, pw = (np.zeros(nw) for _ in range(4))
+    on_wall = wallforce.downstream_wall(xw, parts.x_wall)
     lists = VerletLists(grid, SUPPORT * h, skin, parts.dx, xw, yw, cs_w)
 
     x, y, rho = parts.x.copy(), parts.y.copy(), parts.rho.copy()
@@ -114,6 +116,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     ids = np.arange(n)  # particle identity (arrays are re-sorted by cell at every list rebuild)
     p = np.empty(n)
     acc_x, acc_y, drho, visc = (np.empty(n) for _ in range(4))
+    fx_buf = np.empty(n)
 
     xs, y_pt, nmax_pt, y_arr, nmax_arr = sensor_layout(case, parts)
     xs_pt, xs_arr = np.full(y_pt.size, xs), np.full(y_arr.size, xs)
@@ -145,6 +148,9 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         series.n_sensor.append(n_pt.copy())
         series.p_wall.append(sensors.apply_threshold(p_arr, n_arr, nmax_arr, so.sensor_min_fraction))
         series.n_wall.append(n_arr.copy())
+        series.force_pair.append(wallforce.wall_pair_force(
+            x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, lists.nbrw, lists.cntw, on_wall, vol_w, h, c0,
+            ph.alpha, ph.beta, fx_buf))
         series.front_x.append(sensors.surge_front(x, y, parts.dx, h, x_right=parts.x_wall))
         series.column_height_left.append(sensors.column_height(x, y, parts.dx, h))
         dev = np.max(np.abs(rho / rho0 - 1.0))
