@@ -67,6 +67,9 @@ class Geometry:
                             exclusive_minimum=0.0, maximum=20.0)
     dx: float = _p(0.003, "m", "initial particle spacing (fluid lattice and wall layers)",
                    exclusive_minimum=0.0, maximum=1.0)
+    perturbation: float = _p(0.0, "1", "initial fluid particle positions jittered uniformly by +- this "
+                             "fraction of dx in x and y (0: the regular lattice); the source of an "
+                             "ensemble's spread", minimum=0.0, maximum=0.25)
 
 
 @dataclass(frozen=True)
@@ -102,6 +105,8 @@ class Numerics:
                            "(0 = never)", minimum=0, maximum=100000)
     max_density_deviation: float = _p(0.2, "1", "the run stops when any |rho/rho0 - 1| exceeds this",
                                       exclusive_minimum=0.0, maximum=1.0)
+    seed: int = _p(0, "1", "seed of the random generator of the initial jitter (geometry.perturbation); "
+                   "ensemble member k of a study uses seed k", minimum=0, maximum=2147483647)
 
 
 @dataclass(frozen=True)

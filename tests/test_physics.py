@@ -126,3 +126,23 @@ def test_same_case_same_threads_is_bit_identical():
     b = simulate(case, progress=False)
     for name in ("p_sensor", "p_wall", "force", "front_x", "x_snap", "p_snap", "time"):
         np.testing.assert_array_equal(a[name].values, b[name].values)
+
+
+def test_initial_jitter_is_reproducible_distinct_and_bounded():
+    """Ensemble members: perturbation 0 is the regular lattice; the same seed gives the same
+    positions, another seed others; every particle stays within perturbation dx of its site."""
+    base = {"geometry": {"dx": 0.03}}
+    lattice = geometry.build(Case.from_dict(base))
+    zero = geometry.build(Case.from_dict({"geometry": {"dx": 0.03, "perturbation": 0.0},
+                                          "numerics": {"seed": 5}}))
+    np.testing.assert_array_equal(zero.x, lattice.x)
+    a = geometry.build(Case.from_dict({"geometry": {"dx": 0.03, "perturbation": 0.1}, "numerics": {"seed": 1}}))
+    b = geometry.build(Case.from_dict({"geometry": {"dx": 0.03, "perturbation": 0.1}, "numerics": {"seed": 1}}))
+    c = geometry.build(Case.from_dict({"geometry": {"dx": 0.03, "perturbation": 0.1}, "numerics": {"seed": 2}}))
+    np.testing.assert_array_equal(a.x, b.x)
+    np.testing.assert_array_equal(a.y, b.y)
+    assert np.abs(a.x - c.x).max() > 0.01 * a.dx
+    assert np.abs(a.x - lattice.x).max() <= 0.1 * a.dx + 1e-15
+    assert np.abs(a.y - lattice.y).max() <= 0.1 * a.dx + 1e-15
+    assert np.abs(a.x - lattice.x).max() > 0.05 * a.dx  # really jittered
+    np.testing.assert_array_equal(a.xw, lattice.xw)  # the walls stay where they are

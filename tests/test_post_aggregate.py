@@ -111,3 +111,17 @@ def test_validation_summary_rejects_duplicates_and_mismatch():
         validation_summary(tables, dxs[:-1])
     with pytest.raises(ValueError, match="no validation tables"):
         validation_summary([], [])
+
+
+def test_aggregate_with_an_ensemble_member_dimension():
+    ms = []
+    for member, amp in ((0, 1.0), (1, 1.2)):
+        ds, _ = synthetic_filtered(tau=0.002, dx=0.03, wall_distance=1.01, t_end=6.0)
+        ds["Phi"] = ds["Phi"] * amp
+        ms.append(run_metrics(ds, coords={"dx": 0.03, "wall_distance": 1.01, "member": member}, dT=0.01))
+    st = aggregate(ms, ["dx", "wall_distance", "member"])
+    assert list(st["member"].values) == [0, 1]
+    assert st["member"].attrs["long_name"].startswith("ensemble member")
+    phi = st["Phi_max"].sel(dx=0.03, wall_distance=1.01, tau=0.002)
+    assert float(phi.sel(member=1)) == pytest.approx(1.2 * float(phi.sel(member=0)), rel=1e-12)
+    assert st["n_fluid"].dims == ("dx", "wall_distance", "member")

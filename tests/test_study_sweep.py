@@ -152,3 +152,36 @@ def test_validation_schema_errors():
         _vconfig(validation={"tau": ["1e-3"]})
 
 
+
+
+# ---------------------------------------------------------------------------------------------
+# ensembles (config ensemble.members, case keys seed and perturbation)
+# ---------------------------------------------------------------------------------------------
+def test_ensemble_members_are_runs_with_their_own_seed():
+    cfg = S.check_config({"case": {"dx": 0.03, "perturbation": 0.05},
+                          "sweep": {"dx": [0.03], "wall_distance": [0.8, 1.01], "tau": [0.002]},
+                          "ensemble": {"members": 3}}, S.config_schema())
+    st = S.Study.from_config(cfg)
+    assert st.run_dims == ["dx", "wall_distance", "member"]
+    assert len(st.runs) == 6
+    rid = "dx~0.03/wall_distance~1.01/member~2"
+    assert st.runs[rid]["seed"] == 2 and st.run_values[rid]["member"] == 2
+    assert st.runs[rid]["perturbation"] == 0.05
+    # one pressure-map group per dx, drawn from member 0
+    assert st.groups == ["dx~0.03"]
+    assert st.runs_in_group("dx~0.03") == ["dx~0.03/wall_distance~0.8/member~0",
+                                           "dx~0.03/wall_distance~1.01/member~0"]
+
+
+def test_no_ensemble_keeps_the_run_ids():
+    cfg = S.check_config({"sweep": {"dx": [0.03], "wall_distance": [1.01], "tau": [0.002]}}, S.config_schema())
+    assert S.Study.from_config(cfg).run_ids == ["dx~0.03/wall_distance~1.01"]
+
+
+@pytest.mark.parametrize("case, needle", [({"dx": 0.03}, "perturbation > 0"),
+                                          ({"dx": 0.03, "perturbation": 0.05, "seed": 4}, "seed")])
+def test_ensemble_config_errors(case, needle):
+    cfg = S.check_config({"case": case, "sweep": {"dx": [0.03], "wall_distance": [1.01], "tau": [0.002]},
+                          "ensemble": {"members": 2}}, S.config_schema())
+    with pytest.raises(S.StudyConfigError, match=needle):
+        S.Study.from_config(cfg)

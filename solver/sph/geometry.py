@@ -63,6 +63,10 @@ def build(case: Case) -> Particles:
     ix, iy = np.meshgrid(np.arange(n_cols), np.arange(n_rows), indexing="ij")
     x = ((ix + 0.5) * dx).ravel()
     y = ((iy + 0.5) * dx).ravel()
+    if g.perturbation > 0.0:  # ensemble member: the lattice jittered by +- perturbation dx
+        rng = np.random.default_rng(case.numerics.seed)
+        x = x + rng.uniform(-g.perturbation, g.perturbation, x.size) * dx
+        y = y + rng.uniform(-g.perturbation, g.perturbation, y.size) * dx
     c0 = case.c0
     B = c0 * c0 * ph.rho0 / ph.gamma
     rho = ph.rho0 * (1.0 + ph.rho0 * ph.g * (H - y) / B) ** (1.0 / ph.gamma)

@@ -153,6 +153,12 @@ def config_schema(parameters: Mapping | None = None) -> dict:
                                   "unit": "1", "description": "upper end of the colour scale of the "
                                   "P(Y, T) maps; null: the largest filtered P_wall of the runs shown"},
         })
+    ensemble = obj(
+        "an ensemble of runs per case: members 0 ... N-1 are the same case with seed k (their own "
+        "random initial jitter, case key perturbation > 0); study.nc gets a dimension 'member'",
+        {"members": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 1, "unit": "1",
+                     "description": "number of ensemble members per case (1: no ensemble, no member "
+                                    "dimension)"}})
     validation = _validation_schema(params, case_props, obj)
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
@@ -173,6 +179,7 @@ def config_schema(parameters: Mapping | None = None) -> dict:
             "t_end_rule": {**t_end_rule, "default": {}},
             "metrics": {**metrics, "default": {}},
             "figures": {**figures, "default": {}},
+            "ensemble": {**ensemble, "default": {}},
             "validation": {**validation, "default": {}},
             "numba_cache_dir": {"type": ["string", "null"], "minLength": 1, "default": None, "unit": "-",
                                 "description": "NUMBA_CACHE_DIR of the warmup and simulation jobs "

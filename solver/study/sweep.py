@@ -33,6 +33,8 @@ from .schema import REQUIRED_SWEEP, VALIDATION_DEFAULTS, StudyConfigError
 
 #: Order of the run dimensions in directory names and in study.nc (others follow, sorted).
 LEADING_RUN_DIMS = ("dx", "wall_distance")
+#: The run dimension of an ensemble (config ``ensemble.members`` > 1), last in run ids.
+MEMBER_DIM = "member"
 
 
 def _parameters():
@@ -100,14 +102,21 @@ class Study:
         sweep = dict(cfg["sweep"])
         base = dict(cfg.get("case") or {})
         others = sorted(k for k in sweep if k not in REQUIRED_SWEEP)
-        run_dims = [*LEADING_RUN_DIMS, *others]
+        members = int((cfg.get("ensemble") or {}).get("members", 1))
+        case_dims = [*LEADING_RUN_DIMS, *others]
+        run_dims = case_dims + ([MEMBER_DIM] if members > 1 else [])
         params = _parameters()
         taus = [float(t) for t in sweep["tau"]]
+        if members > 1:
+            _check_ensemble(base, sweep, members)
         study = cls(config=cfg, run_dims=run_dims, taus=taus)
         seen: dict[str, str] = {}
-        for combo in itertools.product(*(sweep[d] for d in run_dims)):
-            values = {d: _canonical(params[d], v) for d, v in zip(run_dims, combo)}
+        for combo in itertools.product(*(sweep[d] for d in case_dims), range(members)):
+            values = {d: _canonical(params[d], v) for d, v in zip(case_dims, combo)}
             case = {**base, **values}
+            if members > 1:  # member k: the same case with seed k (its own initial jitter)
+                values[MEMBER_DIM] = int(combo[-1])
+                case["seed"] = int(combo[-1])
             rule = cfg.get("t_end_rule") or {}
             if "t_end" not in sweep and rule.get("enabled", True):
                 h = float(case.get("column_height", params["column_height"].default))
@@ -153,16 +162,18 @@ class Study:
         return float(t)
 
     def group_of(self, rid: str) -> str:
-        """Run id without its wall_distance part (one pressure-map figure per group)."""
+        """Run id without its wall_distance part (one pressure-map figure per group; an ensemble's
+        figure shows member 0)."""
         vals = self.run_values[rid]
-        return run_id(vals, [d for d in self.run_dims if d != "wall_distance"])
+        return run_id(vals, [d for d in self.run_dims if d not in ("wall_distance", MEMBER_DIM)])
 
     @property
     def groups(self) -> list[str]:
         return list(dict.fromkeys(self.group_of(r) for r in self.runs))
 
     def runs_in_group(self, group: str) -> list[str]:
-        return [r for r in self.runs if self.group_of(r) == group]
+        return [r for r in self.runs if self.group_of(r) == group
+                and self.run_values[r].get(MEMBER_DIM, 0) == 0]
 
     def group_runs(self, file_name: str) -> list[str]:
         """Runs of the pressure-map figure ``pressure_maps/<file_name>.png`` (one per distance)."""
@@ -186,6 +197,19 @@ class Study:
 
     def max_t_end(self) -> float:
         return max(float(c.get("t_end", 8.0)) for c in self.runs.values())
+
+
+def _check_ensemble(base: Mapping, sweep: Mapping, members: int) -> None:
+    """An ensemble needs a jitter (else its members are identical) and owns the seed."""
+    if "seed" in sweep or "seed" in base:
+        raise StudyConfigError("config key 'ensemble.members' sets the seed of each member (seed k for "
+                               "member k): remove 'seed' from case/sweep")
+    pert = [float(v) for v in sweep.get("perturbation", [base.get("perturbation",
+                                                                 PARAMETERS["perturbation"].default)])]
+    if min(pert) <= 0.0:
+        raise StudyConfigError(f"config key 'ensemble.members' = {members} needs case.perturbation > 0 "
+                               "(fraction of dx by which the initial positions are jittered, e.g. 0.05): "
+                               "with the regular lattice every member would be the same run")
 
 
 def _canonical(p, value):

@@ -53,6 +53,14 @@ properties:
         description: initial particle spacing (fluid lattice and wall layers) (solver key geometry.dx)
         unit: m
         default: 0.003
+      perturbation:
+        type: number
+        minimum: 0.0
+        maximum: 0.25
+        description: 'initial fluid particle positions jittered uniformly by +- this fraction of dx in
+          x and y (0: the regular lattice); the source of an ensemble''s spread (solver key geometry.perturbation)'
+        unit: '1'
+        default: 0.0
       rho0:
         type: number
         maximum: 100000.0
@@ -148,6 +156,14 @@ properties:
         description: the run stops when any |rho/rho0 - 1| exceeds this (solver key numerics.max_density_deviation)
         unit: '1'
         default: 0.2
+      seed:
+        type: integer
+        minimum: 0
+        maximum: 2147483647
+        description: seed of the random generator of the initial jitter (geometry.perturbation); ensemble
+          member k of a study uses seed k (solver key numerics.seed)
+        unit: '1'
+        default: 0
       sensor_Y:
         type: array
         minItems: 1
@@ -377,6 +393,18 @@ properties:
         description: 'values of case key ''max_density_deviation'' to sweep: the run stops when any |rho/rho0
           - 1| exceeds this (optional; default: not swept, the case value is used)'
         unit: '1'
+      perturbation:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          minimum: 0.0
+          maximum: 0.25
+        description: 'values of case key ''perturbation'' to sweep: initial fluid particle positions jittered
+          uniformly by +- this fraction of dx in x and y (0: the regular lattice); the source of an ensemble''s
+          spread (optional; default: not swept, the case value is used)'
+        unit: '1'
       reinit_every:
         type: array
         minItems: 1
@@ -411,6 +439,18 @@ properties:
         description: 'values of case key ''sample_every'' to sweep: a sensor reading every this many integration
           steps (optional; default: not swept, the case value is used)'
         unit: steps
+      seed:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: integer
+          minimum: 0
+          maximum: 2147483647
+        description: 'values of case key ''seed'' to sweep: seed of the random generator of the initial
+          jitter (geometry.perturbation); ensemble member k of a study uses seed k (optional; default:
+          not swept, the case value is used)'
+        unit: '1'
       sensor_min_fraction:
         type: array
         minItems: 1
@@ -567,6 +607,21 @@ properties:
         description: 'upper end of the colour scale of the P(Y, T) maps; null: the largest filtered P_wall
           of the runs shown'
     default: {}
+  ensemble:
+    type: object
+    description: 'an ensemble of runs per case: members 0 ... N-1 are the same case with seed k (their
+      own random initial jitter, case key perturbation > 0); study.nc gets a dimension ''member'''
+    unit: '-'
+    additionalProperties: false
+    properties:
+      members:
+        type: integer
+        minimum: 1
+        maximum: 1000
+        default: 1
+        unit: '1'
+        description: 'number of ensemble members per case (1: no ensemble, no member dimension)'
+    default: {}
   validation:
     type: object
     description: 'validation against Lobovsky et al. (2014) (target `snakemake validation`, not part of
@@ -658,6 +713,14 @@ properties:
             description: initial particle spacing (fluid lattice and wall layers) (solver key geometry.dx)
             unit: m
             default: 0.003
+          perturbation:
+            type: number
+            minimum: 0.0
+            maximum: 0.25
+            description: 'initial fluid particle positions jittered uniformly by +- this fraction of dx
+              in x and y (0: the regular lattice); the source of an ensemble''s spread (solver key geometry.perturbation)'
+            unit: '1'
+            default: 0.0
           rho0:
             type: number
             maximum: 100000.0
@@ -756,6 +819,14 @@ properties:
             description: the run stops when any |rho/rho0 - 1| exceeds this (solver key numerics.max_density_deviation)
             unit: '1'
             default: 0.2
+          seed:
+            type: integer
+            minimum: 0
+            maximum: 2147483647
+            description: seed of the random generator of the initial jitter (geometry.perturbation); ensemble
+              member k of a study uses seed k (solver key numerics.seed)
+            unit: '1'
+            default: 0
           sensor_Y:
             type: array
             minItems: 1
