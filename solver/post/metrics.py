@@ -11,8 +11,13 @@ from typing import Any, Mapping
 import numpy as np
 import xarray as xr
 
+from .phases import PHASES, phase_bounds, phase_impulse, phase_peak, runup_height
 from .signals import (STUDY_IMPACT_THRESHOLD, common_grid, first_drop_peak_index, impact_index,
                       nan_argmax, on_grid, select_tau)
+
+#: The forces of the per-phase metrics: eq. (9)'s sensor-array force and the pair force.
+FORCES = {"Phi": "filtered sensor-array force Phi, eq. (13)",
+          "Phi_pair": "filtered pair force Phi_pair (fluid-wall momentum exchange)"}
 
 #: Per-run (tau-independent) quantities copied from the run file's attributes.
 RUN_ATTRS = {
@@ -110,6 +115,7 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
            "(found in the corner right after impact)")
     scalar("Y_P_corner_max", y_corner, "1", "height Y = y/H of P_corner_max")
     scalar("T_P_corner_max", t_corner, "1", "time T of P_corner_max")
+    _phase_metrics(ds, T, phi, T_imp, i_imp, scalar, first_peak_drop, first_peak_min_fraction)
     for name, (units, long_name) in RUN_ATTRS.items():
         val = ds.attrs.get(name, nan)
         try:
@@ -131,3 +137,47 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
                      first_peak_drop=float(first_peak_drop),
                      first_peak_min_fraction=float(first_peak_min_fraction), dT=float(dT))
     return out
+
+
+def _phase_metrics(ds, T, phi, T_imp, i_imp, scalar, drop, min_fraction) -> None:
+    """Per-phase metrics (solver.post.phases) of both forces and the corner pressure, plus the
+    pair force's overall maximum and first peak."""
+    nan = float("nan")
+    Pw = np.asarray(ds["P_wall"].transpose("y_wall", "time").values, dtype=float)
+    Yw = ds["Y_wall"].values if "Y_wall" in ds.coords else ds["y_wall"].values / float(ds.attrs["column_height"])
+    Y_run = runup_height(Pw, Yw)
+    bounds = phase_bounds(T, Y_run, T_imp)
+    scalar("T_runup", bounds["runup"][0], "1", "start of the run-up phase: the run-up height first reaches "
+           "Y = 1 (solver.post.phases)")
+    scalar("T_fallback", bounds["fallback"][0], "1", "start of the fall-back phase: the largest run-up height")
+    scalar("Y_runup_max", float(np.max(Y_run)) if Y_run.size else nan, "1",
+           "largest run-up height Y = y/H (top of the contiguous valid wall-array readings)")
+    series = {"Phi": phi}
+    if "Phi_pair" in ds:
+        series["Phi_pair"] = np.asarray(ds["Phi_pair"].values, dtype=float)
+        pair = series["Phi_pair"]
+        i = nan_argmax(pair)
+        scalar("Phi_pair_max", float(pair[i]) if i is not None else nan, "1",
+               "largest filtered pair force Phi_pair on the downstream wall")
+        scalar("T_Phi_pair_max", float(T[i]) if i is not None else nan, "1", "time T of Phi_pair_max")
+        j = first_drop_peak_index(pair, i_imp, drop, min_fraction) if i_imp is not None else None
+        scalar("Phi_pair_first_peak", float(pair[j]) if j is not None else nan, "1",
+               "first peak of the filtered pair force after impact (same rule as Phi_first_peak)")
+        scalar("T_Phi_pair_first_peak", float(T[j]) if j is not None else nan, "1",
+               "time T of Phi_pair_first_peak")
+    corner = np.where(np.isfinite(Pw), Pw, -np.inf).max(axis=0) if Pw.size else np.full(T.size, nan)
+    corner = np.where(np.isfinite(corner), corner, nan)
+    for phase in PHASES:
+        start, end = bounds[phase]
+        last = phase == PHASES[-1]
+        for name, what in FORCES.items():
+            if name not in series:
+                continue
+            peak, t_peak = phase_peak(T, series[name], start, end, last)
+            scalar(f"{name}_{phase}_max", peak, "1", f"largest {what} in the {phase} phase")
+            scalar(f"T_{name}_{phase}_max", t_peak, "1", f"time T of {name}_{phase}_max")
+            scalar(f"{name}_{phase}_impulse", phase_impulse(T, series[name], start, end), "1",
+                   f"impulse of the {phase} phase: integral of the {what} over T")
+        peak, _ = phase_peak(T, corner, start, end, last)
+        scalar(f"P_corner_{phase}_max", peak, "1", f"largest filtered pressure P on the wall array in the "
+               f"{phase} phase")
