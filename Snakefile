@@ -34,11 +34,14 @@ include: "workflow/rules/filter.smk"
 include: "workflow/rules/metrics.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/answer.smk"
 include: "workflow/rules/validation.smk"  # target `validation`, not in rule all
 
 
 rule all:
     input:
-        "results/study.nc",
+        STUDY_FILE,
+        ANSWER_FILE,
+        ANSWER_MD,
         FIGURES,
     default_target: True

@@ -3,6 +3,11 @@
 case:
   t_end: 3.5              # T at L = 1.01 m; the surge hits the wall at T ~ 2.4
   snapshot_T: [2.5]
+  perturbation: 0.05
+
+ensemble:                 # 2 members at dx = 0.025 m (member 0 only at 0.03 m)
+  members: 2
+  dx: [0.025]
 
 sweep:
   dx: [0.03, 0.025]

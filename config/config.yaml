@@ -4,14 +4,25 @@
 
 # Base case: any solver case key by its leaf name (`python -m solver config` lists them).
 # Keys not given take the solver defaults (Lobovsky et al. 2014 tank, H = 0.3 m).
-case: {}
+case:
+  perturbation: 0.05     # 1, initial positions jittered by +-5 % of dx: each run is one draw
 
 # Cartesian product: one simulation per (dx, wall_distance[, other case keys]),
 # one filtering per (simulation, tau).
 sweep:
-  dx: [0.012, 0.0085, 0.006]                 # m   (>= 10 particles across H = 0.3 m: dx <= 0.03)
-  wall_distance: [0.6, 0.8, 1.01, 1.3, 1.6]  # m   from the column to the downstream wall
+  dx: [0.017, 0.012, 0.0085]                 # m   three spacings: grid convergence (GCI)
+  wall_distance: [0.3, 0.6, 1.01, 1.5, 2.1]  # m   L/H = 1 ... 7, from the column to the downstream wall
   tau: [0.002, 0.004, 0.008]                 # s   filter period of eq. (8) (coarse dx needs the longer ones)
+
+# An ensemble per case: members 0 ... N-1 differ only in their initial jitter (seed k). Here at the
+# finest dx only (the coarser spacings run member 0, for the grid convergence).
+ensemble:
+  members: 5
+  dx: [0.0085]           # m
+
+# results/answer.{nc,md} and figures/answer.png
+answer:
+  tau: null              # s, null: figures.tau
 
 # t_end(L) = case.t_end + (L - reference_distance)/H / front_speed   (non-dimensional T)
 t_end_rule:

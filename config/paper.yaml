@@ -2,12 +2,17 @@
 # coarser resolutions for the grid-convergence figure (observed order, GCI).
 # A cluster-size study: `snakemake --profile profiles/slurm --configfile config/paper.yaml`
 # (or --cores N on a workstation; see config/README.md for timings).
-case: {}
+case:
+  perturbation: 0.05                                              # 1, +-5 % of dx initial jitter
 
 sweep:
   dx: [0.006, 0.0042, 0.003]                                      # m
-  wall_distance: [0.4, 0.6, 0.8, 1.01, 1.2, 1.4, 1.6, 1.8, 2.0]   # m
+  wall_distance: [0.3, 0.45, 0.6, 0.8, 1.01, 1.3, 1.6, 1.85, 2.1] # m, L/H = 1 ... 7
   tau: [0.001, 0.002, 0.004]                                      # s
+
+ensemble:
+  members: 5
+  dx: [0.003]                                                     # m, the paper's resolution
 
 t_end_rule:
   enabled: true

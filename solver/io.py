@@ -86,6 +86,18 @@ def write_csv(path, header: Sequence[str], rows: Iterable[Sequence[str]]) -> Pat
     return _commit(tmp, path, write)
 
 
+def write_text(path, text: str) -> Path:
+    """Write a text file (e.g. results/answer.md) atomically."""
+    path = Path(path)
+    tmp = _temporary(path)
+
+    def write(name):
+        with open(name, "w") as fh:
+            fh.write(text)
+
+    return _commit(tmp, path, write)
+
+
 def open_dataset(path, variables: Sequence[str] | None = None) -> xr.Dataset:
     """Open a run, filtered, metrics or study file into memory (file closed afterwards).
 

@@ -70,6 +70,8 @@ def synthetic_run(dx=0.03, wall_distance=1.01, t_end=4.0, dt=1e-3, seed=0, noise
          "P_wall": (("y_wall", "time"), Pw, {"units": "1"}),
          "force": ("time", phi * rho0 * G * H ** 2 / 2, {"units": "N m-1"}),
          "Phi": ("time", phi, {"units": "1"}),
+         "force_pair": ("time", 1.02 * phi * rho0 * G * H ** 2 / 2, {"units": "N m-1"}),
+         "Phi_pair": ("time", 1.02 * phi, {"units": "1"}),
          "front_x": ("time", np.minimum(0.6 + 2 * np.sqrt(G * H) * time, 0.6 + wall_distance), {"units": "m"}),
          "column_height_left": ("time", np.full(time.size, H), {"units": "m"})},
         coords=coords,
@@ -85,7 +87,7 @@ def synthetic_filtered(tau=0.002, **kw):
     values, which keeps the known peaks exact)."""
     ds, T_imp = synthetic_run(**kw)
     out = ds.copy()
-    for name in ("p_sensor", "P", "p_wall", "P_wall", "force", "Phi"):
+    for name in ("p_sensor", "P", "p_wall", "P_wall", "force", "Phi", "force_pair", "Phi_pair"):
         out[name] = ds[name].expand_dims(tau=[tau])
     out = out.assign_coords(tau_T=("tau", [tau * math.sqrt(G / H)]))
     return out, T_imp

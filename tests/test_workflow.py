@@ -133,32 +133,35 @@ def test_dry_run_default(wf):
     r = snakemake(wf, "-n", "--cores", "2")
     assert r.returncode == 0, r.stderr + r.stdout
     c = _job_counts(r.stdout)
-    cfg = yaml.safe_load((wf / "config/config.yaml").read_text())["sweep"]
-    n_runs = len(cfg["dx"]) * len(cfg["wall_distance"])
+    full = yaml.safe_load((wf / "config/config.yaml").read_text())
+    cfg, ens = full["sweep"], full["ensemble"]
+    # every dx runs member 0; the ensemble's dx run all members
+    n_runs = len(cfg["wall_distance"]) * (len(cfg["dx"]) + len(ens["dx"]) * (ens["members"] - 1))
     assert c["simulate"] == n_runs
     assert c["filter"] == c["metrics"] == n_runs * len(cfg["tau"])
-    assert c["warmup"] == 1 and c["aggregate"] == 1
+    assert c["warmup"] == 1 and c["aggregate"] == 1 and c["answer"] == 1 and c["fig_answer"] == 1
     assert c["fig_pressure_map"] == len(cfg["dx"])
-    assert "results/runs/dx~0.012/wall_distance~1.01/run.nc" in r.stdout
-    assert "results/filtered/dx~0.0085/wall_distance~1.01/tau~0.002/filtered.nc" in r.stdout
+    assert "results/runs/dx~0.012/wall_distance~1.01/member~0/run.nc" in r.stdout
+    assert "results/filtered/dx~0.0085/wall_distance~1.01/member~4/tau~0.002/filtered.nc" in r.stdout
 
 
 def test_dry_run_test_config(wf):
     r = snakemake(wf, "-n", "--cores", "2", "--configfile", ".test/config.yaml")
     assert r.returncode == 0, r.stderr + r.stdout
     c = _job_counts(r.stdout)
-    assert c["simulate"] == 4 and c["filter"] == 8
+    assert c["simulate"] == 6 and c["filter"] == 12
 
 
 def test_dry_run_paper_config(wf):
     r = snakemake(wf, "-n", "--cores", "2", "--configfile", "config/paper.yaml")
     assert r.returncode == 0, r.stderr + r.stdout
-    assert _job_counts(r.stdout)["simulate"] == 27
-    assert "wall_distance~2/run.nc" in r.stdout
+    assert _job_counts(r.stdout)["simulate"] == 9 * (3 + 4)   # 9 distances x (3 dx + 4 more members at 3 mm)
+    assert "wall_distance~2.1/member~4/run.nc" in r.stdout
 
 
 def test_dry_run_other_swept_key(wf):
-    (wf / "sweep_alpha.yaml").write_text("sweep:\n  dx: [0.012]\n  wall_distance: [1.01]\n  alpha: [0.02, 0.05]\n")
+    (wf / "sweep_alpha.yaml").write_text("sweep:\n  dx: [0.012]\n  wall_distance: [1.01]\n  alpha: [0.02, 0.05]\n"
+                                         "ensemble:\n  members: 1\n")
     r = snakemake(wf, "-n", "--cores", "2", "--configfile", "sweep_alpha.yaml")
     assert r.returncode == 0, r.stderr + r.stdout
     assert "results/runs/dx~0.012/wall_distance~1.01/alpha~0.05/run.nc" in r.stdout
@@ -214,16 +217,26 @@ def test_bad_config_fails_at_parse_time(wf, case):
 # ---------------------------------------------------------------------------------------------
 # execution
 # ---------------------------------------------------------------------------------------------
-def _check_study(path: Path, n_dx: int, n_L: int, n_tau: int):
+def _check_study(path: Path, n_dx: int, n_L: int, n_tau: int, members: dict | None = None):
+    """study.nc of a finished workflow; ``members``: {dx: number of ensemble members run there}."""
     ds = xr.open_dataset(path, engine="netcdf4")
     try:
         assert ds.sizes["dx"] == n_dx and ds.sizes["wall_distance"] == n_L and ds.sizes["tau"] == n_tau
         assert ds.sizes["sensor"] == 4 and ds.sizes["T"] > 10
         for name in ("Phi_max", "T_Phi_max", "Phi_first_peak", "T_first_peak", "T_impact", "P_max", "T_P_max",
-                     "P_corner_max", "Y_P_corner_max", "Phi"):
+                     "P_corner_max", "Y_P_corner_max", "Phi", "Phi_pair_max", "T_runup", "T_fallback",
+                     *(f"Phi{f}_{p}_{k}" for f in ("", "_pair") for p in ("impact", "runup", "fallback")
+                       for k in ("max", "impulse"))):
             assert name in ds, name
             assert ds[name].attrs.get("units") is not None, name
-        for name in ("Phi_max", "Phi_first_peak", "T_impact", "P_corner_max"):
+        if members:
+            assert ds.sizes["member"] == max(members.values())
+            for dx, n in members.items():  # the members run, and only those
+                run = ds["Phi_max"].sel(dx=dx).isel(member=slice(0, n))
+                assert np.isfinite(run.values).all()
+                assert np.isnan(ds["Phi_max"].sel(dx=dx).isel(member=slice(n, None)).values).all()
+            ds = ds.isel(member=0)
+        for name in ("Phi_max", "Phi_first_peak", "T_impact", "P_corner_max", "Phi_impact_max"):
             assert np.isfinite(ds[name].values).all(), name
         assert (ds["Phi_max"] >= ds["Phi_first_peak"]).all()
         assert (ds["T_first_peak"] >= ds["T_impact"]).all()
@@ -264,9 +277,9 @@ def test_postprocessing_on_synthetic_runs(wf):
     r = snakemake(wf, "--cores", "2", "--configfile", ".test/config.yaml", timeout=600)
     assert r.returncode == 0, r.stderr[-5000:]
     assert "rule simulate" not in r.stderr and "rule warmup" not in r.stderr
-    _check_study(wf / "results" / "study.nc", 2, 2, 2)
+    _check_study(wf / "results" / "study.nc", 2, 2, 2, members={0.03: 1, 0.025: 2})
     figs = sorted(p.name for p in (wf / "results" / "figures").rglob("*.png"))
-    assert figs == ["dx_convergence.png", "dx~0.025.png", "dx~0.03.png", "force_history.png",
+    assert figs == ["answer.png", "dx_convergence.png", "dx~0.025.png", "dx~0.03.png", "force_history.png",
                     "peaks_vs_distance.png", "tau_sensitivity.png"]
     assert (wf / "logs" / "aggregate.log").read_text().startswith("wrote")
 
@@ -311,13 +324,21 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
     r = snakemake(wf, "--cores", "2", "--configfile", ".test/config.yaml", timeout=900, env=env)
     elapsed = time.perf_counter() - t0
     assert r.returncode == 0, r.stderr[-6000:]
-    _check_study(wf / "results" / "study.nc", 2, 2, 2)
+    _check_study(wf / "results" / "study.nc", 2, 2, 2, members={0.03: 1, 0.025: 2})
+    ans = xr.open_dataset(wf / "results" / "answer.nc", engine="netcdf4")
+    try:
+        assert ans.sizes["wall_distance"] == 2 and "Phi_fallback_max" in ans and "dominant_phase" in ans
+    finally:
+        ans.close()
+    assert (wf / "results" / "answer.md").read_text().startswith("# Wall loads")
+    assert (wf / "results" / "figures" / "answer.png").stat().st_size > 10000
     ds = xr.open_dataset(wf / "results" / "study.nc", engine="netcdf4")
     try:
-        assert (ds["T_impact"] > 1.0).all() and (ds["T_impact"] < 3.5).all()
+        ran = ds["T_impact"].where(np.isfinite(ds["Phi_max"]))  # members not run are NaN
+        assert (ran.count() == 6 * 2) and (ran > 1.0).sum() == ran.count() and (ran < 3.5).sum() == ran.count()
     finally:
         ds.close()
-    for rid in ("dx~0.03/wall_distance~0.8", "dx~0.025/wall_distance~1.01"):
+    for rid in ("dx~0.03/wall_distance~0.8/member~0", "dx~0.025/wall_distance~1.01/member~1"):
         assert (wf / "results" / "runs" / rid / "benchmark.tsv").exists()
         assert (wf / "logs" / "simulate" / f"{rid}.log").exists()
     assert list((wf / "results" / ".warmup").glob("solver-*.done"))  # kernels compiled once, first
@@ -326,8 +347,8 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
     assert _dry_run_jobs(wf, env) == {}
     pkg = tmp_path / "src" / "solver"
     figures = {"fig_peaks_vs_distance", "fig_force_history", "fig_tau_sensitivity", "fig_dx_convergence",
-               "fig_pressure_map"}
-    post = {"filter", "metrics", "aggregate"} | figures
+               "fig_pressure_map", "fig_answer"}
+    post = {"filter", "metrics", "aggregate", "answer"} | figures
     everything = {"warmup", "simulate"} | post
     seen = {}
     for edited, expected in (("cli.py", set()), ("io.py", set()), ("study/jobs.py", set()),
@@ -342,7 +363,7 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
             path.write_text(original)
         seen[edited] = jobs
         assert set(jobs) - {"all"} == expected, (edited, jobs)
-    assert seen["sph/kernel.py"]["simulate"] == 4 and seen["post/metrics.py"]["metrics"] == 8
+    assert seen["sph/kernel.py"]["simulate"] == 6 and seen["post/metrics.py"]["metrics"] == 12
     assert _dry_run_jobs(wf, env) == {}  # sources restored: nothing to do again
     # editing a workflow script re-runs nothing either (no "code" trigger in profiles/default)
     with open(wf / "workflow" / "scripts" / "plot_study.py", "a") as fh:
@@ -357,12 +378,12 @@ def test_dry_run_validation_default(wf):
     r = snakemake(wf, "-n", "--cores", "2", "validation")
     assert r.returncode == 0, r.stderr + r.stdout
     c = _job_counts(r.stdout)
-    # dx 0.012 and 0.006 reuse the study's runs at 1.01 m (same case); 0.003 is simulated
-    assert c["simulate"] == 2 and c["validation_simulate"] == 1
-    assert c["validation_filter"] == c["validation_figures"] == 3
+    # dx 0.012 reuses the study's run at 1.01 m (same case: member 0); 0.006 and 0.003 are simulated
+    assert c["simulate"] == 1 and c["validation_simulate"] == 2
+    assert c["validation_filter"] == c["validation_figures"] == c["validation_table"] == 3
     assert c["validation_summary"] == c["validation_summary_figure"] == c["validation"] == 1
     assert "filter" not in c and "metrics" not in c and "aggregate" not in c
-    assert "results/runs/dx~0.012/wall_distance~1.01/run.nc" in r.stdout
+    assert "results/runs/dx~0.012/wall_distance~1.01/member~0/run.nc" in r.stdout
     assert "results/validation/runs/dx~0.003/run.nc" in r.stdout
     for name in ("fig2_sensor_pressure.png", "fig3_force.png", "fig4_wall_pressure.png", "validation.csv",
                  "snapshot_0_T2.48.png", "snapshot_4_T6.5.png"):
@@ -384,7 +405,7 @@ def test_dry_run_validation_test_and_paper_config(wf):
     assert r.returncode == 0, r.stderr + r.stdout
     c = _job_counts(r.stdout)
     assert c["simulate"] == 3 and "validation_simulate" not in c  # the paper study's runs at 1.01 m
-    assert "results/runs/dx~0.003/wall_distance~1.01/run.nc" in r.stdout
+    assert "results/runs/dx~0.003/wall_distance~1.01/member~0/run.nc" in r.stdout
 
 
 @pytest.mark.parametrize("text, needles", [

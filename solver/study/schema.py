@@ -158,7 +158,15 @@ def config_schema(parameters: Mapping | None = None) -> dict:
         "random initial jitter, case key perturbation > 0); study.nc gets a dimension 'member'",
         {"members": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 1, "unit": "1",
                      "description": "number of ensemble members per case (1: no ensemble, no member "
-                                    "dimension)"}})
+                                    "dimension)"},
+         "dx": {"type": ["array", "null"], "minItems": 1, "uniqueItems": True,
+                "items": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1.0}, "default": None,
+                "unit": "m", "description": "particle spacings that run every member (each must be one "
+                "of sweep.dx; the others run member 0 only); null: every dx"}})
+    answer = obj(
+        "the study's answer (results/answer.nc, answer.md, figures/answer.png; solver.post.answer)",
+        {"tau": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "default": None, "unit": "s",
+                 "description": "filter period of the answer; must be one of sweep.tau; null: figures.tau"}})
     validation = _validation_schema(params, case_props, obj)
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
@@ -180,6 +188,7 @@ def config_schema(parameters: Mapping | None = None) -> dict:
             "metrics": {**metrics, "default": {}},
             "figures": {**figures, "default": {}},
             "ensemble": {**ensemble, "default": {}},
+            "answer": {**answer, "default": {}},
             "validation": {**validation, "default": {}},
             "numba_cache_dir": {"type": ["string", "null"], "minLength": 1, "default": None, "unit": "-",
                                 "description": "NUMBA_CACHE_DIR of the warmup and simulation jobs "

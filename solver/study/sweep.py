@@ -111,8 +111,12 @@ class Study:
             _check_ensemble(base, sweep, members)
         study = cls(config=cfg, run_dims=run_dims, taus=taus)
         seen: dict[str, str] = {}
+        ens_dx = (cfg.get("ensemble") or {}).get("dx")
         for combo in itertools.product(*(sweep[d] for d in case_dims), range(members)):
             values = {d: _canonical(params[d], v) for d, v in zip(case_dims, combo)}
+            if combo[-1] > 0 and ens_dx is not None and not any(
+                    math.isclose(values["dx"], float(d), rel_tol=1e-9) for d in ens_dx):
+                continue  # members > 0 only at the ensemble's dx
             case = {**base, **values}
             if members > 1:  # member k: the same case with seed k (its own initial jitter)
                 values[MEMBER_DIM] = int(combo[-1])
@@ -134,9 +138,14 @@ class Study:
                 case = resolve_case(case, where=rid)
             study.runs[rid] = case
             study.run_values[rid] = values
-        ftau = (cfg.get("figures") or {}).get("tau")
-        if ftau is not None and not any(math.isclose(float(ftau), t, rel_tol=1e-9) for t in taus):
-            raise StudyConfigError(f"config key 'figures.tau' = {ftau} must be one of sweep.tau {taus}")
+        for key in ("figures", "answer"):
+            ftau = (cfg.get(key) or {}).get("tau")
+            if ftau is not None and not any(math.isclose(float(ftau), t, rel_tol=1e-9) for t in taus):
+                raise StudyConfigError(f"config key '{key}.tau' = {ftau} must be one of sweep.tau {taus}")
+        if ens_dx is not None and members > 1:
+            for d in ens_dx:
+                if not any(math.isclose(float(d), float(v), rel_tol=1e-9) for v in sweep["dx"]):
+                    raise StudyConfigError(f"config key 'ensemble.dx' = {d} must be one of sweep.dx {sweep['dx']}")
         return study
 
     # -- names ---------------------------------------------------------------------------------
@@ -153,6 +162,12 @@ class Study:
             if format_value(t) == tau_id:
                 return t
         raise KeyError(tau_id)
+
+    @property
+    def answer_tau(self) -> float:
+        """config answer.tau, else the figures' tau (:attr:`figure_tau`)."""
+        t = (self.config.get("answer") or {}).get("tau")
+        return float(t) if t is not None else self.figure_tau
 
     @property
     def figure_tau(self) -> float:
@@ -333,11 +348,15 @@ class Validation:
 
 
 def _matching_study_run(case: Mapping, study: "Study | None") -> str | None:
-    """The study's run id with exactly this resolved flat case, else None."""
+    """The study's run id with exactly this resolved flat case, else None (an ensemble's member
+    with the case's seed)."""
     if study is None:
         return None
+    values = dict(case)
+    if MEMBER_DIM in study.run_dims:
+        values[MEMBER_DIM] = int(case.get("seed", 0))
     try:
-        rid = run_id(case, study.run_dims)
+        rid = run_id(values, study.run_dims)
     except KeyError:
         return None
     return rid if rid in study.runs and study.runs[rid] == dict(case) else None

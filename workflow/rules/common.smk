@@ -25,6 +25,8 @@ RUN_CASE = "results/runs/{run}/case.yaml"
 FILTERED = "results/filtered/{run}/tau~{tau}/filtered.nc"
 METRICS_FILE = "results/metrics/{run}/tau~{tau}/metrics.nc"
 STUDY_FILE = "results/study.nc"
+ANSWER_FILE = "results/answer.nc"
+ANSWER_MD = "results/answer.md"
 FIGURE_DIR = "results/figures"
 VDIR = "results/validation"
 VRUN = VDIR + "/runs/dx~{vdx}/run.nc"
@@ -45,6 +47,7 @@ FIGURES = [
     f"{FIGURE_DIR}/force_history.png",
     f"{FIGURE_DIR}/tau_sensitivity.png",
     f"{FIGURE_DIR}/dx_convergence.png",
+    f"{FIGURE_DIR}/answer.png",
     *(f"{FIGURE_DIR}/pressure_maps/{S.group_file_name(g)}.png" for g in STUDY.groups),
 ]
 
@@ -52,6 +55,8 @@ METRICS = [METRICS_FILE.format(run=r, tau=t) for r in STUDY.run_ids for t in STU
 
 localrules:
     aggregate,
+    answer,
+    fig_answer,
     fig_peaks_vs_distance,
     fig_force_history,
     fig_tau_sensitivity,

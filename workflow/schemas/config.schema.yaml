@@ -621,6 +621,35 @@ properties:
         default: 1
         unit: '1'
         description: 'number of ensemble members per case (1: no ensemble, no member dimension)'
+      dx:
+        type:
+        - array
+        - 'null'
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0.0
+          maximum: 1.0
+        default: null
+        unit: m
+        description: 'particle spacings that run every member (each must be one of sweep.dx; the others
+          run member 0 only); null: every dx'
+    default: {}
+  answer:
+    type: object
+    description: the study's answer (results/answer.nc, answer.md, figures/answer.png; solver.post.answer)
+    unit: '-'
+    additionalProperties: false
+    properties:
+      tau:
+        type:
+        - number
+        - 'null'
+        exclusiveMinimum: 0.0
+        default: null
+        unit: s
+        description: 'filter period of the answer; must be one of sweep.tau; null: figures.tau'
     default: {}
   validation:
     type: object

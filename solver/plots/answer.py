@@ -1,0 +1,71 @@
+"""The headline figure: peak force per phase versus L/H with uncertainty bands (answer.nc)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from matplotlib.lines import Line2D
+from matplotlib.ticker import NullFormatter, ScalarFormatter
+
+from ..post.phases import PHASES
+from .base import figure, save
+
+COLORS = {"impact": "C0", "runup": "C2", "fallback": "C3"}
+LABELS = {"impact": "first impact", "runup": "run-up", "fallback": "fall-back and rolling wave"}
+
+
+def _series(ax, x, ans, m, color, label, ls="-"):
+    y = ans[m].values
+    ax.fill_between(x, ans[f"{m}_lower"].values, ans[f"{m}_upper"].values, color=color, alpha=0.18, lw=0)
+    ax.plot(x, y, color=color, ls=ls, lw=1.4, label=label)
+    unc = ans[f"{m}_uncertain"].values.astype(bool)
+    ax.plot(x[~unc], y[~unc], "o", color=color, ms=5)
+    ax.plot(x[unc], y[unc], "o", color=color, mfc="white", ms=5)
+
+
+def answer_figure(ans: xr.Dataset, path, *, dpi: int = 120) -> Path:
+    """Three panels over L/H: the phase force peaks (Phi, solid; pair force, dashed), the phase
+    impulses, and the first force peak with its power-law fit (log-log)."""
+    x = ans["L_over_H"].values
+    fig = figure(13, 4.4, dpi)
+    axes = fig.subplots(1, 3)
+    for p in PHASES:
+        if f"Phi_{p}_max" in ans:
+            _series(axes[0], x, ans, f"Phi_{p}_max", COLORS[p], LABELS[p])
+        if f"Phi_pair_{p}_max" in ans:
+            axes[0].plot(x, ans[f"Phi_pair_{p}_max"].values, color=COLORS[p], ls="--", lw=1.0)
+        if f"Phi_{p}_impulse" in ans:
+            _series(axes[1], x, ans, f"Phi_{p}_impulse", COLORS[p], LABELS[p])
+    axes[0].set_ylabel(r"peak force $\Phi = 2F/(\rho_0 g H^2)$ [1]")
+    axes[1].set_ylabel(r"impulse $\int \Phi \, dT$ of the phase [1]")
+    if "Phi_first_peak" in ans:
+        _series(axes[2], x, ans, "Phi_first_peak", "C0", "first force peak")
+        k, a = float(ans["power_law_exponent"]), float(ans["power_law_prefactor"])
+        if np.isfinite(k) and np.isfinite(a):
+            xx = np.geomspace(x.min(), x.max(), 50)
+            lo, hi = float(ans["power_law_exponent_lower"]), float(ans["power_law_exponent_upper"])
+            axes[2].plot(xx, a * xx ** k, "k:", lw=1.2,
+                         label=f"fit $(L/H)^k$, k = {k:.2f} [{lo:.2f}, {hi:.2f}]")
+        axes[2].set_xscale("log")
+        axes[2].set_yscale("log")
+        for axis in (axes[2].xaxis, axes[2].yaxis):
+            axis.set_major_formatter(ScalarFormatter())
+            axis.set_minor_formatter(NullFormatter())
+        axes[2].set_ylabel(r"first force peak $\Phi_{first}$ [1]")
+        axes[2].legend(loc="upper right", fontsize=8)
+    for ax in axes:
+        ax.set_xlabel("wall distance L/H [1]")
+        ax.grid(alpha=0.3, which="both")
+    handles = [Line2D([], [], color=COLORS[p], lw=1.4, label=LABELS[p]) for p in PHASES]
+    handles += [Line2D([], [], color="0.3", ls="--", lw=1.0, label="pair force (momentum exchange)"),
+                Line2D([], [], color="0.3", marker="o", ls="none", label="trend callable"),
+                Line2D([], [], color="0.3", marker="o", mfc="white", ls="none",
+                       label=f"GCI or spread > {ans.attrs.get('uncertain_limit', 0.2):g}"),
+                Line2D([], [], color="0.6", lw=6, alpha=0.4, label="ensemble 2.5-97.5 % and +-GCI")]
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8)
+    a = ans.attrs
+    fig.suptitle(f"Wall load per phase vs wall distance (finest dx = {1e3 * float(a.get('finest_dx', np.nan)):g} mm, "
+                 f"{a.get('n_members', 1)} member(s), tau = {1e3 * float(a.get('tau', np.nan)):g} ms)")
+    return save(fig, path)

@@ -1,0 +1,30 @@
+# The study's answer: wall loads per phase vs wall distance with uncertainty (results/answer.*).
+rule answer:
+    input:
+        STUDY_FILE,
+    output:
+        nc=ANSWER_FILE,
+        md=report(ANSWER_MD, caption="../report/answer_md.rst", category="Answer",
+                  labels={"figure": "answer.md"}),
+    params:
+        tau=STUDY.answer_tau,
+        code=POST_HASH,
+    log:
+        "logs/answer.log",
+    script:
+        "../scripts/answer.py"
+
+
+rule fig_answer:
+    input:
+        ANSWER_FILE,
+    output:
+        report(f"{FIGURE_DIR}/answer.png", caption="../report/answer.rst", category="Answer",
+               labels={"figure": "peak force per phase vs L/H"}),
+    params:
+        dpi=config["figures"]["dpi"],
+        code=PLOTS_HASH,
+    log:
+        "logs/figures/answer.log",
+    script:
+        "../scripts/plot_answer.py"
