@@ -22,11 +22,33 @@ ENGINE = "netcdf4"
 
 
 def _encoding(ds: xr.Dataset) -> dict:
+    """zlib for numeric arrays; no ``_FillValue`` on coordinates (CF 2.5.1: a coordinate
+    variable has no missing values)."""
     enc = {}
     for name, var in ds.variables.items():
+        e = {}
         if var.dtype.kind in "fiu" and var.ndim > 0:
-            enc[name] = {"zlib": True, "complevel": 4}
+            e.update(zlib=True, complevel=4)
+        if name in ds.coords and var.dtype.kind in "fiuc":
+            e["_FillValue"] = None
+        if e:
+            enc[name] = e
     return enc
+
+
+def _with_history(ds: xr.Dataset) -> xr.Dataset:
+    """A copy of ``ds`` whose CF ``history`` attribute gains a line: when and by what it was written."""
+    import datetime
+    import sys
+
+    from . import __version__
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    prog = " ".join(Path(a).name if k == 0 else a for k, a in enumerate(sys.argv)) or "python"
+    line = f"{stamp}: written by dambreak-sph {__version__} ({prog})"
+    old = str(ds.attrs.get("history", "")).strip()
+    out = ds.copy(deep=False)
+    out.attrs = dict(ds.attrs, history=f"{old}\n{line}" if old else line)
+    return out
 
 
 def _umask() -> int:
@@ -64,6 +86,8 @@ def write_dataset(ds: xr.Dataset, path) -> Path:
     # netCDF4 re-creates the file: write into the temporary name, keep its mode
     mode = os.stat(tmp).st_mode & 0o777
 
+    ds = _with_history(ds)
+
     def write(name):
         ds.to_netcdf(name, engine=ENGINE, encoding=_encoding(ds))
         os.chmod(name, mode)
@@ -90,8 +114,10 @@ def open_dataset(path, variables: Sequence[str] | None = None) -> xr.Dataset:
     """Open a run, filtered, metrics or study file into memory (file closed afterwards).
 
     With ``variables``, only those data variables (and every coordinate and attribute) are read.
+    ``time`` stays float seconds since the release (its CF units carry a reference epoch, which
+    plain ``xr.open_dataset`` would decode into dates).
     """
-    with xr.open_dataset(path, engine=ENGINE) as ds:
+    with xr.open_dataset(path, engine=ENGINE, decode_times=False) as ds:  # time: float seconds
         return (ds[list(variables)] if variables is not None else ds).load()
 
 

@@ -18,7 +18,7 @@ SENSOR_Y = [0.01, 0.05, 0.10, 0.267]
 # synthetic data (docs/data-model.md)
 # ---------------------------------------------------------------------------------------------
 def synthetic_series(T, T_imp=2.4, first=(0.45, 0.4), maximum=(0.95, 3.6), p_peak=3.8):
-    """Phi(T), P(sensor, T), P_wall(y, T) with known impact, first peak, maximum, corner peak.
+    """Phi(T), P(sensor, T), P_on_wall(y, T) with known impact, first peak, maximum, corner peak.
 
     Phi: 0 before T_imp, a Gaussian first peak of height first[0] at T_imp + first[1] and the
     (rolling-wave) maximum maximum[0] at T_imp + maximum[1]. P1: NaN before impact, a peak
@@ -57,7 +57,7 @@ def synthetic_run(dx=0.03, wall_distance=1.01, t_end=4.0, dt=1e-3, seed=0, noise
               "sensor": ("sensor", [f"P{k + 1}" for k in range(len(SENSOR_Y))]),
               "y_sensor": ("sensor", np.array(SENSOR_Y) * H, {"units": "m"}),
               "Y": ("sensor", np.array(SENSOR_Y), {"units": "1"}),
-              "y_wall": ("y_wall", y_wall, {"units": "m"}), "Y_wall": ("y_wall", Yw, {"units": "1"})}
+              "y_wall": ("y_wall", y_wall, {"units": "m"}), "Y_on_wall": ("y_wall", Yw, {"units": "1"})}
     n_sensor = np.where(np.isfinite(P), 20.0, 0.0)
     ds = xr.Dataset(
         {"p_sensor": (("sensor", "time"), P * scale, {"units": "Pa"}),
@@ -67,7 +67,7 @@ def synthetic_run(dx=0.03, wall_distance=1.01, t_end=4.0, dt=1e-3, seed=0, noise
          "p_wall": (("y_wall", "time"), Pw * scale, {"units": "Pa"}),
          "n_wall": (("y_wall", "time"), np.where(np.isfinite(Pw), 20.0, 0.0), {"units": "1"}),
          "n_max_wall": ("y_wall", np.full(y_wall.size, 28.0), {"units": "1"}),
-         "P_wall": (("y_wall", "time"), Pw, {"units": "1"}),
+         "P_on_wall": (("y_wall", "time"), Pw, {"units": "1"}),
          "force": ("time", phi * rho0 * G * H ** 2 / 2, {"units": "N m-1"}),
          "Phi": ("time", phi, {"units": "1"}),
          "front_x": ("time", np.minimum(0.6 + 2 * np.sqrt(G * H) * time, 0.6 + wall_distance), {"units": "m"}),
@@ -85,7 +85,7 @@ def synthetic_filtered(tau=0.002, **kw):
     values, which keeps the known peaks exact)."""
     ds, T_imp = synthetic_run(**kw)
     out = ds.copy()
-    for name in ("p_sensor", "P", "p_wall", "P_wall", "force", "Phi"):
+    for name in ("p_sensor", "P", "p_wall", "P_on_wall", "force", "Phi"):
         out[name] = ds[name].expand_dims(tau=[tau])
     out = out.assign_coords(tau_T=("tau", [tau * math.sqrt(G / H)]))
     return out, T_imp

@@ -200,7 +200,7 @@ def make_run(n_time=1500, n_wall=12, n_snap=2, n_part=40, seed=0) -> xr.Dataset:
             "p_wall": var(("y_wall", "time"), Pw * p_scale, "Pa", "wall pressure"),
             "n_wall": var(("y_wall", "time"), np.where(np.isfinite(Pw), 30.0, 0.0), "1", "particles"),
             "n_max_wall": var("y_wall", np.full(n_wall, 60.0), "1", "max particles"),
-            "P_wall": var(("y_wall", "time"), Pw, "1", "non-dimensional wall pressure"),
+            "P_on_wall": var(("y_wall", "time"), Pw, "1", "non-dimensional wall pressure"),
             "force": var("time", force, "N m-1", "force on the downstream wall (eq. 9)"),
             "Phi": var("time", 2 * force / (RHO0 * G * H ** 2), "1", "non-dimensional force (eq. 13)"),
             "front_x": var("time", np.minimum(0.6 + 2.0 * time, 1.61), "m", "surge front position"),
@@ -219,7 +219,7 @@ def make_run(n_time=1500, n_wall=12, n_snap=2, n_part=40, seed=0) -> xr.Dataset:
             "y_sensor": var("sensor", Y * H, "m", "sensor height"),
             "Y": var("sensor", Y, "1", "non-dimensional sensor height (eq. 11)"),
             "y_wall": var("y_wall", y_wall, "m", "wall sensor height"),
-            "Y_wall": var("y_wall", y_wall / H, "1", "non-dimensional wall sensor height"),
+            "Y_on_wall": var("y_wall", y_wall / H, "1", "non-dimensional wall sensor height"),
             "T_snapshot": var("snapshot", np.array([2.48, 2.80])[:n_snap], "1", "snapshot time"),
         },
         attrs={"dx": dx, "dx_units": "m", "column_height": H, "column_height_units": "m",
@@ -236,13 +236,13 @@ def test_filter_run_layout_and_values():
     out = filter_run(run, taus)
     assert out["P"].dims == ("tau", "sensor", "time")
     assert out["p_sensor"].dims == ("tau", "sensor", "time")
-    assert out["p_wall"].dims == out["P_wall"].dims == ("tau", "y_wall", "time")
+    assert out["p_wall"].dims == out["P_on_wall"].dims == ("tau", "y_wall", "time")
     assert out["force"].dims == out["Phi"].dims == ("tau", "time")
     np.testing.assert_allclose(out["tau"].values, taus)
     np.testing.assert_allclose(out["tau_T"].values, np.array(taus) * math.sqrt(G / H))
     for name in ("n_sensor", "front_x", "column_height_left"):
         xr.testing.assert_identical(out[name], run[name])
-    for name in ("time", "T", "sensor", "y_sensor", "Y", "y_wall", "Y_wall"):
+    for name in ("time", "T", "sensor", "y_sensor", "Y", "y_wall", "Y_on_wall"):
         assert name in out.coords
     assert not any(v.endswith("_snap") for v in out.variables)
     assert "T_snapshot" not in out.variables and "snapshot" not in out.dims
@@ -252,8 +252,8 @@ def test_filter_run_layout_and_values():
         if name != "sensor":
             assert "units" in v.attrs and "long_name" in v.attrs, name
     for i, tau in enumerate(taus):
-        expected = gaussian_filter_series(run["time"].values, run["P_wall"].values, tau)
-        np.testing.assert_allclose(out["P_wall"].isel(tau=i).values, expected, equal_nan=True)
+        expected = gaussian_filter_series(run["time"].values, run["P_on_wall"].values, tau)
+        np.testing.assert_allclose(out["P_on_wall"].isel(tau=i).values, expected, equal_nan=True)
     # force counts dry readings as 0: no NaN in, none out
     assert np.all(np.isfinite(out["force"].values))
     # filtering is linear: filtered P equals filtered p_sensor / (rho0 g H)

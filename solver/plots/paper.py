@@ -99,7 +99,7 @@ def force_figure(filtered: xr.Dataset, path, *, taus=None, dpi: int = DPI) -> Pa
 
 
 def wall_pressure_map_figure(filtered: xr.Dataset, path, *, tau=None, vmax=None, max_columns: int = 2000, dpi: int = DPI) -> Path:
-    """Fig. 4: map of P_wall(Y, T) on the downstream wall at ``tau`` [s] (default the first).
+    """Fig. 4: map of P_on_wall(Y, T) on the downstream wall at ``tau`` [s] (default the first).
 
     Dry / invalid readings (NaN) stay blank. For drawing, time is decimated to at most
     ``max_columns`` samples (a stride; the filtered signal is smooth on that scale).
@@ -107,8 +107,8 @@ def wall_pressure_map_figure(filtered: xr.Dataset, path, *, tau=None, vmax=None,
     ds, tau_used = _select_tau(filtered, tau)
     T = _T(ds)
     stride = max(1, int(math.ceil(T.size / max(int(max_columns), 1))))
-    Pw = np.asarray(ds["P_wall"].transpose("y_wall", "time").values, dtype=float)[:, ::stride]
-    Y = np.asarray(ds["Y_wall"].values if "Y_wall" in ds.variables else
+    Pw = np.asarray(ds["P_on_wall"].transpose("y_wall", "time").values, dtype=float)[:, ::stride]
+    Y = np.asarray(ds["Y_on_wall"].values if "Y_on_wall" in ds.variables else
                    ds["y_wall"].values / float(ds.attrs["column_height"]), dtype=float)
     fig = figure(9, 4.5, dpi)
     ax = fig.subplots()

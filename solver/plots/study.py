@@ -192,17 +192,17 @@ def pressure_maps(runs: Sequence[xr.Dataset | str | Path], path, *, labels: Sequ
                   tau=None, vmax=None, title: str = "", dpi: int = 120, dT: float = 0.005, **_) -> Path:
     """P(Y, T) on the downstream wall (the paper's Fig. 4), one panel per run (wall distance).
 
-    ``runs`` are filtered files (docs/data-model.md) or their paths (opened lazily: only P_wall is
+    ``runs`` are filtered files (docs/data-model.md) or their paths (opened lazily: only P_on_wall is
     read); the panels share the colour scale (0 .. ``vmax``, default the largest value)."""
     panels = []
     for r in runs:
-        ds = xr.open_dataset(r, engine="netcdf4") if isinstance(r, (str, Path)) else r
+        ds = xr.open_dataset(r, engine="netcdf4", decode_times=False) if isinstance(r, (str, Path)) else r
         try:
-            pw = ds["P_wall"]
+            pw = ds["P_on_wall"]
             if "tau" in pw.dims:
                 pw = pw.sel(tau=tau, method="nearest") if tau is not None else pw.isel(tau=0)
             T = np.asarray(ds["T"].values, dtype=float)
-            Yw = np.asarray(ds["Y_wall"].values if "Y_wall" in ds.coords else
+            Yw = np.asarray(ds["Y_on_wall"].values if "Y_on_wall" in ds.coords else
                             ds["y_wall"].values / float(ds.attrs["column_height"]), dtype=float)
             vals = np.asarray(pw.transpose("y_wall", "time").values, dtype=float)
         finally:

@@ -9,7 +9,7 @@ import numpy as np
 import xarray as xr
 
 from .convergence import add_convergence
-from .metrics import RUN_ATTRS
+from .metrics import RUN_ATTRS, without_orphan_units
 
 #: Run-file attributes that describe one run only (never global attributes of study.nc).
 PER_RUN_ATTRS = ("h", "tank_length", "dt_min", "dt_max", "n_boundary", "particle_steps_per_s",
@@ -96,7 +96,7 @@ def aggregate(metrics: Sequence[xr.Dataset], run_dims: Sequence[str]) -> xr.Data
         "comment": "non-dimensional: T = t sqrt(g/H), Y = y/H, P = p/(rho0 g H), Phi = 2F/(rho0 g H^2); "
                    "NaN in Phi/P(T) past a run's end",
     })
-    out.attrs = attrs
+    out.attrs = attrs = without_orphan_units(attrs)
     if "column_height" in attrs and "g" in attrs:  # H not swept: tau in units of sqrt(H/g) too
         out = out.assign_coords(tau_T=("tau", values["tau"] * math.sqrt(float(attrs["g"]) / float(
             attrs["column_height"])), {"units": "1", "long_name": "non-dimensional filter period "

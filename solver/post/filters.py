@@ -37,7 +37,7 @@ import xarray as xr
 SUPPORT = 3.0
 
 #: Run-file variables filtered by :func:`filter_run` (docs/data-model.md, "Filtered file").
-FILTERED_VARIABLES = ("p_sensor", "P", "p_wall", "P_wall", "force", "Phi")
+FILTERED_VARIABLES = ("p_sensor", "P", "p_wall", "P_on_wall", "force", "Phi")
 #: Run-file variables copied unfiltered into the filtered file.
 COPIED_VARIABLES = ("n_sensor", "front_x", "column_height_left")
 
@@ -203,7 +203,7 @@ def filter_run(ds: xr.Dataset, taus) -> xr.Dataset:
     Returns
     -------
     xarray.Dataset
-        ``p_sensor``, ``P`` (tau, sensor, time), ``p_wall``, ``P_wall`` (tau, y_wall, time),
+        ``p_sensor``, ``P`` (tau, sensor, time), ``p_wall``, ``P_on_wall`` (tau, y_wall, time),
         ``force``, ``Phi`` (tau, time) filtered; ``n_sensor``, ``front_x``,
         ``column_height_left`` copied raw; coordinates ``tau`` [s] and
         ``tau_T = tau sqrt(g/H)`` [1] (eq. 10) plus the run file's coordinates other than

@@ -28,6 +28,12 @@ RUN_ATTRS = {
 
 
 
+def without_orphan_units(attrs: Mapping[str, Any]) -> dict[str, Any]:
+    """``attrs`` without the ``<key>_units`` entries whose ``<key>`` is not there (a unit must
+    stand beside its value: list-valued or per-run attributes are dropped with their units)."""
+    return {k: v for k, v in attrs.items() if not (k.endswith("_units") and k[:-len("_units")] not in attrs)}
+
+
 def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str, Any] | None = None,
                 raw: xr.Dataset | None = None, impact_sensor: str = "P1", impact_threshold: float = STUDY_IMPACT_THRESHOLD,
                 first_peak_drop: float = 0.1, first_peak_min_fraction: float = 0.2,
@@ -78,12 +84,12 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
         p_max[k], t_p_max[k] = at(Pv[k], i), at(T, i)
 
     corner, y_corner, t_corner = nan, nan, nan
-    if "P_wall" in ds:
-        Pw = np.asarray(ds["P_wall"].transpose("y_wall", "time").values, dtype=float)
+    if "P_on_wall" in ds:
+        Pw = np.asarray(ds["P_on_wall"].transpose("y_wall", "time").values, dtype=float)
         if np.isfinite(Pw).any():
             iy, it = np.unravel_index(int(np.nanargmax(Pw)), Pw.shape)
             corner = float(Pw[iy, it])
-            Yw = ds["Y_wall"].values if "Y_wall" in ds.coords else ds["y_wall"].values / float(
+            Yw = ds["Y_on_wall"].values if "Y_on_wall" in ds.coords else ds["y_wall"].values / float(
                 ds.attrs["column_height"])
             y_corner, t_corner = float(Yw[iy]), float(T[it])
 
@@ -126,7 +132,8 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
     out["T"].attrs.update(units="1", long_name="non-dimensional time T = t sqrt(g/H)")
     scalars = {"tau": float(tau), **{k: v for k, v in (coords or {}).items()}}
     out = out.assign_coords({k: v for k, v in scalars.items()})
-    out.attrs = {k: v for k, v in ds.attrs.items() if isinstance(v, (str, int, float, np.number))}
+    out.attrs = without_orphan_units(
+        {k: v for k, v in ds.attrs.items() if isinstance(v, (str, int, float, np.number))})
     out.attrs.update(impact_sensor=impact_sensor, impact_threshold=float(impact_threshold),
                      first_peak_drop=float(first_peak_drop),
                      first_peak_min_fraction=float(first_peak_min_fraction), dT=float(dT))

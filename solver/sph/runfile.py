@@ -14,6 +14,11 @@ from ..config import PARAMETERS
 from . import sensors
 
 
+#: CF 4.4 time units (a reference time is required): the column is released at the epoch, so the
+#: values are seconds since the release. ``solver.io.open_dataset`` reads them as float seconds.
+TIME_UNITS = "seconds since 1970-01-01 00:00:00"
+
+
 def _var(dims, data, units, long_name, **extra):
     return xr.Variable(dims, data, dict(units=units, long_name=long_name, **extra))
 
@@ -32,13 +37,14 @@ def run_dataset(case, parts, s, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> xr.Dat
     force = sensors.wall_force(p_wall, area)
     names = [f"P{k + 1}" for k in range(y_pt.size)]
     coords = dict(
-        time=_var("time", t, "s", "time since the release of the column"),
+        time=_var("time", t, TIME_UNITS, "time since the release of the column (released at the reference "
+                  "time of the units: a model time)", standard_name="time"),
         T=_var("time", t / case.time_scale, "1", "non-dimensional time T = t sqrt(g/H), eq. (10)"),
         sensor=_var("sensor", np.array(names, dtype=object), "1", "point sensor name"),
         y_sensor=_var("sensor", y_pt, "m", "height of the point sensor above the bed"),
         Y=_var("sensor", y_pt / H, "1", "non-dimensional sensor height Y = y/H, eq. (11)"),
         y_wall=_var("y_wall", y_arr, "m", "height of the wall-array sensor above the bed"),
-        Y_wall=_var("y_wall", y_arr / H, "1", "non-dimensional wall-array sensor height Y = y/H"),
+        Y_on_wall=_var("y_wall", y_arr / H, "1", "non-dimensional wall-array sensor height Y = y/H"),
     )
     data = dict(
         p_sensor=_var(("sensor", "time"), p_sensor, "Pa", "raw sensor pressure, eq. (7) (NaN: invalid)"),
@@ -54,7 +60,7 @@ def run_dataset(case, parts, s, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> xr.Dat
                     "fluid particles inside the wall-array sensor support"),
         n_max_wall=_var("y_wall", nmax_arr.astype(np.int32), "1",
                         "maximal potential number of fluid particles in the wall-array sensor support"),
-        P_wall=_var(("y_wall", "time"), p_wall / p_ref, "1", "raw non-dimensional wall pressure"),
+        P_on_wall=_var(("y_wall", "time"), p_wall / p_ref, "1", "raw non-dimensional wall pressure"),
         force=_var("time", force, "N m-1", "total force on the downstream wall per unit depth, eq. (9)"),
         Phi=_var("time", 2.0 * force / (rho0 * g * H * H), "1",
                  "non-dimensional force Phi = 2F/(rho0 g H^2), eq. (13)"),

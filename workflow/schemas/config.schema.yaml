@@ -564,7 +564,7 @@ properties:
         exclusiveMinimum: 0.0
         default: null
         unit: '1'
-        description: 'upper end of the colour scale of the P(Y, T) maps; null: the largest filtered P_wall
+        description: 'upper end of the colour scale of the P(Y, T) maps; null: the largest filtered P_on_wall
           of the runs shown'
     default: {}
   validation:
