@@ -1,9 +1,10 @@
-"""Command-line interface: ``python -m solver run | config | filter | validate | warmup``."""
+"""Command-line interface: python -m solver run | config | filter | validate | warmup."""
 
 from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -35,7 +36,9 @@ def cmd_run(args):
     from .io import write_dataset
     from .sph.simulate import SimulationError, simulate
 
-    case = load_case(args.case, args.set)
+    case = load_case(args.case, args.set)   # a bad case is the first error reported
+    if args.output is None:
+        raise UserError("run needs --output RUN.nc (the run file to write)")
     threads = _threads(args.threads)
     print(f"dambreak-sph: dx = {case.geometry.dx:g} m, wall_distance = {case.geometry.wall_distance:g} m, "
           f"t_end = T {case.numerics.t_end:g}, {threads} thread(s)", file=sys.stderr)
@@ -46,6 +49,7 @@ def cmd_run(args):
         return 1
     ds.attrs["numba_threads"] = threads
     write_dataset(ds, args.output)
+    args.written = args.output
     a = ds.attrs
     print(f"wrote {args.output}: {a['n_steps']} steps, {a['n_fluid']} fluid + {a['n_boundary']} wall particles, "
           f"{a['wall_time_s']:.1f} s, {a['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s, "
@@ -75,6 +79,7 @@ def cmd_filter(args):
     except ValueError as err:  # repeated tau, not a run file
         raise UserError(str(err)) from None
     write_dataset(out, args.output)
+    args.written = args.output
     print(f"wrote {args.output}: tau = {', '.join(f'{t:g}' for t in taus)} s", file=sys.stderr)
     return 0
 
@@ -83,6 +88,10 @@ def cmd_validate(args):
     from .post.validation import format_table, validate, write_table
 
     ds = _open(args.filtered)
+    if "tau" not in ds.dims:
+        raise UserError(f"{args.filtered} is not a filtered file (no tau dimension; a raw run file?): "
+                        f"filter it first: python -m solver filter {args.filtered} --tau 0.002 "
+                        "--output filtered.nc")
     try:
         table = validate(ds, tau=args.tau)
     except (ValueError, FileNotFoundError) as err:  # tau not in the file, data folder missing
@@ -91,6 +100,7 @@ def cmd_validate(args):
     if args.output:
         try:
             write_table(table, args.output)
+            args.written = args.output
         except ValueError as err:
             raise UserError(str(err)) from None
     return 0
@@ -117,46 +127,112 @@ def _open(path):
     return open_dataset(path)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m solver", description=__doc__)
-    sub = ap.add_subparsers(dest="command", required=True)
+DESCRIPTION = """\
+2-D WCSPH dam-break solver (Jancik, eqs. 1-13).
 
-    r = sub.add_parser("run", help="run one case and write the run file")
+  run       run one case, write the run file (raw sensor, wall-pressure and force series)
+  config    print the fully resolved case as YAML (every key, its group and default)
+  filter    time-filter a run file, eq. (8), at one or more periods tau
+  validate  compare a filtered run with Lobovsky et al. (2014)
+  warmup    compile and cache the kernels
+
+Case keys: python -m solver config prints them all; --set KEY=VALUE takes the leaf name (dx)
+or the dotted name (geometry.dx). Help on a verb: python -m solver VERB --help.
+"""
+
+EPILOG = """\
+example:
+  python -m solver config > case.yaml
+  python -m solver run case.yaml --output run.nc --set dx=0.006 --threads 2
+  python -m solver filter run.nc --tau 0.001 0.002 --output filtered.nc
+  python -m solver validate filtered.nc --output validation.csv
+"""
+
+
+def _sub(sub, name, help, description, example):
+    return sub.add_parser(name, help=help, description=description,
+                          epilog=f"example:\n  {example}\n\nall case keys: python -m solver config",
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m solver", description=DESCRIPTION, epilog=EPILOG,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="command", required=True, metavar="VERB")
+
+    r = _sub(sub, "run", "run one case and write the run file",
+             "Run one case and write the run file (netCDF; variables in docs/data-model.md).\n"
+             "Bad input is rejected before any compute (exit 2); an unphysical run stops with exit 1\n"
+             "and writes no file; Ctrl-C stops with exit 130, SIGTERM with 143, no file written.",
+             "python -m solver run --set dx=0.03 --set t_end=3 --output run.nc --threads 1")
     r.add_argument("case", nargs="?", help="case YAML (optional; missing keys take defaults)")
-    r.add_argument("--output", "-o", required=True, help="run file (netCDF) to write")
+    r.add_argument("--output", "-o", help="run file (netCDF) to write (required)")
     r.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override a case key (dotted or leaf name), repeatable")
+                   help="override a case key (leaf name such as dx, or dotted such as geometry.dx); "
+                        "repeatable; see python -m solver config")
     r.add_argument("--threads", type=int, help="Numba threads (default: all cores)")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
     r.set_defaults(func=cmd_run)
 
-    c = sub.add_parser("config", help="print the fully resolved case as YAML")
-    c.add_argument("case", nargs="?")
-    c.add_argument("--set", action="append", metavar="KEY=VALUE")
+    c = _sub(sub, "config", "print the fully resolved case as YAML",
+             "Print the fully resolved case as YAML: every key with its group and value\n"
+             "(the defaults, or a case file and --set overrides applied).",
+             "python -m solver config --set dx=0.006 > case.yaml")
+    c.add_argument("case", nargs="?", help="case YAML (optional)")
+    c.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a case key, repeatable")
     c.set_defaults(func=cmd_config)
 
-    f = sub.add_parser("filter", help="time filter eq. (8) of a run file's sensor and force series")
-    f.add_argument("run")
-    f.add_argument("--tau", type=float, nargs="+", metavar="SECONDS", help="filter period(s) tau [s]")
-    f.add_argument("--output", "-o", required=True)
+    f = _sub(sub, "filter", "time filter eq. (8) of a run file's sensor and force series",
+             "Gaussian time filter, eq. (8), of a run file's sensor, wall-pressure and force series,\n"
+             "at one or more filter periods tau; writes the filtered file.",
+             "python -m solver filter run.nc --tau 0.001 0.002 --output filtered.nc")
+    f.add_argument("run", help="run file written by python -m solver run")
+    f.add_argument("--tau", type=float, nargs="+", metavar="SECONDS",
+                   help="filter period(s) tau [s] (default: tau*sqrt(g/H) = 0.01)")
+    f.add_argument("--output", "-o", required=True, help="filtered file (netCDF) to write")
     f.set_defaults(func=cmd_filter)
 
-    v = sub.add_parser("validate", help="compare a filtered run with Lobovsky et al. (2014)")
-    v.add_argument("filtered")
+    v = _sub(sub, "validate", "compare a filtered run with Lobovsky et al. (2014)",
+             "Compare a filtered run with the experiment of Lobovsky et al. (2014): sensors P1-P4 on the\n"
+             "downstream wall of their tank (column 0.6 x 0.3 m, wall at 1.01 m, the default case).\n"
+             "Takes a filtered file (python -m solver filter), not a raw run file. Only a run of that\n"
+             "geometry gives a meaningful comparison.",
+             "python -m solver validate filtered.nc --tau 0.002 --output validation.csv")
+    v.add_argument("filtered", help="filtered file written by python -m solver filter")
     v.add_argument("--tau", type=float, help="which filter period [s] (default: the first)")
     v.add_argument("--output", "-o", help="table to write (.csv or .nc)")
     v.set_defaults(func=cmd_validate)
 
-    w = sub.add_parser("warmup", help="compile and cache the kernels")
-    w.add_argument("--flag", help="file to touch when done")
+    w = _sub(sub, "warmup", "compile and cache the kernels",
+             "Compile every kernel once with a tiny case and cache it in $NUMBA_CACHE_DIR.",
+             "NUMBA_CACHE_DIR=.numba_cache python -m solver warmup")
+    w.add_argument("--flag", help="file to write when done")
     w.set_defaults(func=cmd_warmup)
     return ap
 
 
+class _Terminated(BaseException):
+    """SIGTERM, turned into an exception so that the atomic writers clean up."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    args.written = None
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return args.func(args)
     except (ConfigError, UserError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    except (KeyboardInterrupt, _Terminated) as err:
+        how, code = (("Ctrl-C (SIGINT)", 130) if isinstance(err, KeyboardInterrupt)
+                     else ("SIGTERM", 143))
+        done = f"{args.written} was written" if args.written else "no file written"
+        print(f"interrupted: python -m solver {args.command} stopped by {how}; {done}", file=sys.stderr)
+        return code
+    finally:
+        signal.signal(signal.SIGTERM, previous)

@@ -10,7 +10,9 @@ the allowed range, before any compute starts.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -183,12 +185,20 @@ def resolve_key(key: str) -> str:
             return key
     elif key in PARAMETERS:
         return PARAMETERS[key].dotted
-    raise ConfigError(f"unknown configuration key '{key}'; known keys: {', '.join(sorted(PARAMETERS))}")
+    leaf = key.rpartition(".")[2]
+    close = difflib.get_close_matches(leaf, list(PARAMETERS), n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    raise ConfigError(f"unknown configuration key '{key}'{hint} (known keys: {', '.join(sorted(PARAMETERS))})")
+
+
+#: a string YAML 1.1 would read as a number if it had a decimal point (1e-3, +2E5)
+_EXPONENT_NUMBER = re.compile(r"^\s*[+-]?(\d+\.?\d*|\.\d+)[eE][+-]?\d+\s*$")
 
 
 def _check_number(p: Param, value, where: str, integer: bool):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        hint = " (YAML reads 1e-3 as a string: write 1.0e-3)" if isinstance(value, str) else ""
+        hint = (" (YAML reads 1e-3 as a string: write 1.0e-3)"
+                if isinstance(value, str) and _EXPONENT_NUMBER.match(value) else "")
         raise ConfigError(f"{where} must be {'an integer' if integer else 'a number'}, got "
                           f"{type(value).__name__} {value!r}{hint}")
     if integer and not float(value).is_integer():
@@ -241,8 +251,11 @@ class Case:
                 for sub, v in val.items():
                     dotted = resolve_key(f"{key}.{sub}") if sub in PARAMETERS else None
                     if dotted is None or PARAMETERS[sub].group != key:
-                        raise ConfigError(f"unknown configuration key '{key}.{sub}'; group '{key}' has: "
-                                          f"{', '.join(f.name for f in dataclasses.fields(GROUPS[key]))}")
+                        names = [f.name for f in dataclasses.fields(GROUPS[key])]
+                        close = difflib.get_close_matches(str(sub), names, n=1)
+                        hint = f"; did you mean '{key}.{close[0]}'?" if close else ""
+                        raise ConfigError(f"unknown configuration key '{key}.{sub}'{hint} (group '{key}' has: "
+                                          f"{', '.join(names)})")
                     values[key][sub] = v
             else:
                 dotted = resolve_key(str(key))

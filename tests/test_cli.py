@@ -1,8 +1,10 @@
 """CLI contract: run / config / filter, bad input rejected before compute, atomic output."""
 
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -73,7 +75,7 @@ def test_run_and_filter_round_trip(tmp_path):
     run = tmp_path / "run.nc"
     r = cli("run", str(case), "--set", "sample_every=2", "--output", str(run), "--threads", "1")
     assert r.returncode == 0, r.stderr
-    with xr.open_dataset(run, engine="netcdf4") as ds:
+    with xr.open_dataset(run, engine="netcdf4", decode_times=False) as ds:
         for name in list(ds.data_vars) + list(ds.coords):
             assert "units" in ds[name].attrs and "long_name" in ds[name].attrs, name
         assert ds.attrs["dx"] == 0.03 and ds.attrs["dx_units"] == "m"
@@ -87,7 +89,7 @@ def test_run_and_filter_round_trip(tmp_path):
     filt = tmp_path / "filtered.nc"
     r = cli("filter", str(run), "--tau", "0.002", "0.004", "--output", str(filt))
     assert r.returncode == 0, r.stderr
-    with xr.open_dataset(filt, engine="netcdf4") as f:
+    with xr.open_dataset(filt, engine="netcdf4", decode_times=False) as f:
         assert f.sizes["tau"] == 2 and "Phi" in f and f["Phi"].dims == ("tau", "time")
     assert not list(tmp_path.glob("*.tmp"))
 
@@ -100,3 +102,93 @@ def test_unphysical_run_stops_with_message_and_no_file(tmp_path):
     assert r.returncode == 1
     assert "density" in r.stderr and "no output" in r.stderr
     assert not out.exists()
+
+
+# ---------------------------------------------------------------------------------------------
+# the real error first; hints only where they apply (issue 13)
+# ---------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("override, words", [
+    ("dx=0.5", ["geometry.dx", "too coarse"]),
+    ("nonsense=1", ["unknown configuration key 'nonsense'"]),
+    ("dxx=0.01", ["unknown configuration key 'dxx'", "did you mean 'dx'"]),
+    ("geometry.dxx=0.01", ["did you mean 'dx'"]),
+])
+def test_run_without_output_reports_the_case_error(tmp_path, override, words):
+    r = cli("run", "--set", override, cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    for w in words:
+        assert w in r.stderr
+    assert "--output" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not list(tmp_path.iterdir())
+
+
+def test_run_without_output_on_a_good_case_asks_for_it(tmp_path):
+    r = cli("run", "--set", "dx=0.03", cwd=tmp_path)
+    assert r.returncode == 2 and "--output" in r.stderr and "Traceback" not in r.stderr
+    assert not list(tmp_path.iterdir())  # refused before any compute
+
+
+def test_exponent_hint_only_for_exponent_numbers(tmp_path):
+    r = cli("config", "--set", "dx=abc")
+    assert r.returncode == 2 and "geometry.dx" in r.stderr and "1e-3" not in r.stderr
+    f = tmp_path / "case.yaml"
+    f.write_text("geometry:\n  dx: abc\n")
+    r = cli("config", str(f))
+    assert r.returncode == 2 and "geometry.dx" in r.stderr and "1e-3" not in r.stderr
+    f.write_text("geometry:\n  dx: 3e-3\n")   # PyYAML 1.1: a string
+    r = cli("config", str(f))
+    assert r.returncode == 2 and "1.0e-3" in r.stderr
+    assert cli("config", "--set", "dx=3e-3").returncode == 0  # --set reads exponent numbers as numbers
+
+
+def test_validate_refuses_a_raw_run_file(tmp_path):
+    from solver.io import write_dataset
+    from synthetic import synthetic_run
+
+    run, _ = synthetic_run()
+    write_dataset(run, tmp_path / "run.nc")
+    r = cli("validate", str(tmp_path / "run.nc"), "--output", str(tmp_path / "v.csv"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "filter it first" in r.stderr and "python -m solver filter" in r.stderr
+    assert "nan" not in r.stdout.lower() and not (tmp_path / "v.csv").exists()
+
+
+@pytest.mark.parametrize("verb", [None, "run", "config", "filter", "validate", "warmup"])
+def test_help_is_plain_text_with_an_example(verb):
+    r = cli(*([verb] if verb else []), "--help")
+    assert r.returncode == 0
+    assert "`" not in r.stdout and ":mod:" not in r.stdout
+    assert "example" in r.stdout and "python -m solver config" in r.stdout
+    if verb:
+        assert f"python -m solver {verb}" in r.stdout.split("example", 1)[1] or verb == "warmup"
+    if verb == "validate":
+        assert "Lobovsky" in r.stdout and "filter" in r.stdout
+
+
+# ---------------------------------------------------------------------------------------------
+# interrupts: one line, exit 130 (SIGINT) / 143 (SIGTERM), no traceback, no file
+# ---------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("sig, code, name", [(signal.SIGINT, 130, "SIGINT"), (signal.SIGTERM, 143, "SIGTERM")])
+def test_interrupted_run_prints_one_line_and_writes_no_file(tmp_path, sig, code, name):
+    out = tmp_path / "run.nc"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(ROOT / ".numba_cache"))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "solver", "run", "--set", "dx=0.01", "--set", "t_end=20", "--output", str(out),
+         "--threads", "1"], stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # Python's own Ctrl-C handler
+    try:
+        first = proc.stderr.readline()
+        assert first.startswith("dambreak-sph:"), first
+        time.sleep(4.0)  # inside the kernels or the time loop (a dx = 0.01 m run to T = 20 takes minutes)
+        assert proc.poll() is None
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == code, err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("interrupted:") and name in last and "no file written" in last
+    assert not out.exists() and not list(tmp_path.glob("*.tmp")) and not list(tmp_path.glob(".run.nc*"))
