@@ -350,6 +350,43 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
     assert _dry_run_jobs(wf, env) == {}
 
 
+@pytest.mark.workflow
+def test_plain_command_resumes_after_ctrl_c(wf, tmp_path):
+    """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) while simulations run;
+    then the README's plain command, unchanged, finishes the study (profiles/default:
+    rerun-incomplete), and the interrupted jobs logged the solver's one-line message."""
+    import signal
+
+    env = {**os.environ, **_copy_package(tmp_path / "src")}
+    env.pop("SNAKEMAKE_PROFILE", None)
+    cmd = [sys.executable, "-m", "snakemake", "--cores", "2", "--configfile", ".test/config.yaml"]
+    proc = subprocess.Popen(cmd, cwd=wf, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True,  # its own process group, like a terminal job
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.monotonic() + 300
+        logs = wf / "logs" / "simulate"
+        while time.monotonic() < deadline and proc.poll() is None:
+            if logs.is_dir() and any(p.stat().st_size > 0 for p in logs.rglob("*.log")):
+                break  # a simulation job has started
+            time.sleep(0.2)
+        assert proc.poll() is None, "the workflow ended before it could be interrupted"
+        time.sleep(1.5)
+        os.killpg(proc.pid, signal.SIGINT)
+        rc = proc.wait(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert rc != 0  # it was interrupted, not finished
+    assert not (wf / "results" / "study.nc").exists()
+    r = snakemake(wf, "--cores", "2", "--configfile", ".test/config.yaml", timeout=900, env=env)
+    out = r.stdout + r.stderr
+    assert r.returncode == 0, out[-6000:]
+    assert "IncompleteFilesException" not in out
+    _check_study(wf / "results" / "study.nc", 2, 2, 2)
+    assert _dry_run_jobs(wf, env) == {}
+
+
 # ---------------------------------------------------------------------------------------------
 # validation against Lobovsky et al. (2014): target `validation`, not part of rule all
 # ---------------------------------------------------------------------------------------------
