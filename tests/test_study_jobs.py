@@ -65,3 +65,16 @@ def test_a_new_module_joins_its_layer_hash(tmp_path, monkeypatch):
     before = S.source_hash("post")
     (root / "post" / "new_metric.py").write_text("X = 1\n")
     assert S.source_hash("post") != before
+
+
+def test_remove_stale_deletes_only_figures_not_in_the_current_list(tmp_path):
+    from solver.study.jobs import remove_stale
+
+    maps = tmp_path / "pressure_maps"
+    maps.mkdir()
+    for name in ("dx~0.012.png", "dx~0.006.png", "dx~0.5.png", "notes.txt"):
+        (maps / name).write_text("x")
+    gone = remove_stale(maps, [f"{maps}/dx~0.012.png", maps / "dx~0.006.png"])
+    assert [p.name for p in gone] == ["dx~0.5.png"]
+    assert sorted(p.name for p in maps.iterdir()) == ["dx~0.006.png", "dx~0.012.png", "notes.txt"]
+    assert remove_stale(tmp_path / "missing", []) == []

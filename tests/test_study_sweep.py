@@ -68,7 +68,7 @@ def test_study_other_swept_key_and_rule_disabled():
     assert len(st.runs) == 12
     assert {c["t_end"] for c in st.runs.values()} == {8.0}
     assert st.group_of("dx~0.012/wall_distance~0.8/alpha~0.05") == "dx~0.012/alpha~0.05"
-    assert st.group_title("dx~0.012_alpha~0.05") == "dx = 0.012, alpha = 0.05"
+    assert st.group_title("dx~0.012_alpha~0.05") == "dx = 0.012 m, alpha = 0.05"
     assert st.group_labels("dx~0.012_alpha~0.05") == ["L = 0.8 m", "L = 1.01 m", "L = 1.6 m"]
 
 

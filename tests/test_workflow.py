@@ -261,9 +261,13 @@ def test_postprocessing_on_synthetic_runs(wf):
     rerun rule: editing a plotting script re-runs no simulation (and with the profiles' rerun
     triggers nothing at all)."""
     _synthetic_runs(wf, ".test/config.yaml")
+    stale = wf / "results" / "figures" / "pressure_maps" / "dx~0.05.png"  # of a previous sweep
+    stale.parent.mkdir(parents=True)
+    stale.write_bytes(b"old figure")
     r = snakemake(wf, "--cores", "2", "--configfile", ".test/config.yaml", timeout=600)
     assert r.returncode == 0, r.stderr[-5000:]
     assert "rule simulate" not in r.stderr and "rule warmup" not in r.stderr
+    assert not stale.exists()
     _check_study(wf / "results" / "study.nc", 2, 2, 2)
     figs = sorted(p.name for p in (wf / "results" / "figures").rglob("*.png"))
     assert figs == ["dx_convergence.png", "dx~0.025.png", "dx~0.03.png", "force_history.png",

@@ -63,10 +63,23 @@ def _finest(ds: xr.Dataset) -> float:
     return float(ds["dx"].min())
 
 
+PHI_LABEL = r"force $\Phi = 2F/(\rho_0 g H^2)$ [1]"
+P_LABEL = r"pressure $P = p/(\rho_0 g H)$ [1]"
+T_LABEL = r"time $T = t\sqrt{g/H}$ [1]"
+
+
+def _legend_outside(fig, ax=None, **kw):
+    """The legend of ``ax`` (default: the first axes' handles) to the right of the axes, outside
+    the data."""
+    ax = ax if ax is not None else fig.axes[0]
+    handles, labels = ax.get_legend_handles_labels()
+    return fig.legend(handles, labels, loc="outside right upper", fontsize=7, **kw)
+
+
 def peaks_vs_distance(study: xr.Dataset, path, *, dpi: int = 120, **_) -> Path:
     """Largest force Phi_max and first-peak force Phi_first_peak vs wall distance, one line per
     (dx, tau) [and other swept keys]."""
-    fig = _figure(10, 4.2, dpi)
+    fig = _figure(11, 4.2, dpi)
     axes = fig.subplots(1, 2, sharex=True)
     dxs = np.sort(study["dx"].values)[::-1]
     taus = np.sort(study["tau"].values)
@@ -81,22 +94,25 @@ def peaks_vs_distance(study: xr.Dataset, path, *, dpi: int = 120, **_) -> Path:
                     ls=styles[sel["tau"]], marker="o", ms=3, label=label)
         ax.set_title(title)
         ax.set_xlabel("wall distance L [m]")
-        ax.set_ylabel(r"$\Phi = 2F/(\rho_0 g H^2)$")
-        ax.axvline(1.01, color="0.7", lw=0.8, zorder=0)
+        ax.set_ylabel(PHI_LABEL)
+        ax.axvline(1.01, color="0.7", lw=0.8, zorder=0, label="L = 1.01 m (Lobovsky tank)")
         ax.grid(alpha=0.3)
-    axes[1].legend(fontsize=7, ncol=1 if len(dxs) * len(taus) < 8 else 2)
+        ax.ticklabel_format(axis="y", useOffset=False)
+    _legend_outside(fig, axes[0])
     return _save(fig, path, dpi)
 
 
 def force_history(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) -> Path:
     """Phi(T) for every wall distance (one panel per dx; lower row aligned at T_impact)."""
+    from matplotlib.lines import Line2D
+
     tau = _tau(study, tau)
     s = study.sel(tau=tau)
     others = _other_dims(study)
     if others:  # other swept keys: their first value
         s = s.isel({d: 0 for d in others})
     dxs = np.sort(s["dx"].values)[::-1]
-    fig = _figure(4.2 * len(dxs) + 1, 6.5, dpi)
+    fig = _figure(4.0 * len(dxs) + 2.2, 6.5, dpi)
     axes = np.atleast_2d(fig.subplots(2, len(dxs), sharey=True, squeeze=False))
     Ls = s["wall_distance"].values
     cmap = matplotlib.colormaps["viridis"]
@@ -113,28 +129,36 @@ def force_history(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) -> 
                                 color=color, ms=5)
                 axes[1, j].plot(float(r["T_Phi_max"]) - T0, float(r["Phi_max"]), "^", color=color, ms=5)
         axes[0, j].set_title(f"{_label('dx', dx)}, {_label('tau', tau)}")
-        axes[0, j].set_xlabel(r"$T = t\sqrt{g/H}$")
-        axes[1, j].set_xlabel(r"$T - T_{impact}$  (v first peak, ^ maximum)")
+        axes[0, j].set_xlabel(T_LABEL)
+        axes[1, j].set_xlabel(r"time after impact $T - T_{impact}$ [1]")
         for ax in axes[:, j]:
             ax.grid(alpha=0.3)
             ax.axhline(1.0, color="0.7", lw=0.8, zorder=0)
-    axes[0, 0].set_ylabel(r"$\Phi$")
-    axes[1, 0].set_ylabel(r"$\Phi$")
-    axes[0, -1].legend(fontsize=7)
+    axes[0, 0].set_ylabel(PHI_LABEL)
+    axes[1, 0].set_ylabel(PHI_LABEL)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    handles += [Line2D([], [], color="0.3", ls="none", marker="v", ms=5),
+                Line2D([], [], color="0.3", ls="none", marker="^", ms=5),
+                Line2D([], [], color="0.7", lw=0.8)]
+    labels += ["first peak", "maximum", r"$\Phi$ = 1 (hydrostatic, depth H)"]
+    fig.legend(handles, labels, loc="outside right upper", fontsize=7)
     return _save(fig, path, dpi)
 
 
-TAU_PANELS = (("Phi_max", r"$\Phi_{max}$"), ("Phi_first_peak", r"$\Phi$ first peak"),
-              ("P_max", r"$P_{max}$ at P1"), ("P_corner_max", r"$P$ max on the wall"))
+#: (variable, title, y label). P_max at P1 is left out: P1 (Y = 0.01) sits in the corner that
+#: "P max on the wall" already covers (they coincide at the finer dx).
+TAU_PANELS = (("Phi_max", r"largest force $\Phi_{max}$", PHI_LABEL),
+              ("Phi_first_peak", r"first force peak", PHI_LABEL),
+              ("P_corner_max", r"largest wall pressure", P_LABEL))
 
 
 def tau_sensitivity(study: xr.Dataset, path, *, dpi: int = 120, **_) -> Path:
     """Peaks vs the filter period tau, finest dx, one line per wall distance."""
     s = study.sel(dx=_finest(study))
-    fig = _figure(12, 3.6, dpi)
+    fig = _figure(11, 3.8, dpi)
     axes = fig.subplots(1, len(TAU_PANELS))
     taus = s["tau"].values * 1e3
-    for ax, (var, title) in zip(axes, TAU_PANELS):
+    for ax, (var, title, ylabel) in zip(axes, TAU_PANELS):
         da = s[var].isel(sensor=0) if "sensor" in s[var].dims else s[var]
         for k, (label, sel) in enumerate(_combos(da, ["wall_distance", *_other_dims(study)])):
             ax.plot(taus, da.sel(sel).transpose("tau").values, marker=MARKERS[k % len(MARKERS)], ms=4,
@@ -142,102 +166,153 @@ def tau_sensitivity(study: xr.Dataset, path, *, dpi: int = 120, **_) -> Path:
         ax.set_xscale("log")
         ax.xaxis.set_minor_locator(NullLocator())
         ax.set_xticks(taus, [f"{t:g}" for t in taus])
-        ax.set_xlabel(r"$\tau$ [ms]")
+        ax.set_xlabel(r"filter period $\tau$ [ms]")
+        ax.set_ylabel(ylabel)
         ax.set_title(title)
         ax.grid(alpha=0.3, which="both")
-    axes[0].legend(fontsize=7)
+        ax.ticklabel_format(axis="y", useOffset=False)
+    _legend_outside(fig, axes[0])
     fig.suptitle(f"filter-period sensitivity ({_label('dx', _finest(study))})", fontsize=10)
     return _save(fig, path, dpi)
 
 
-CONV_PANELS = (("Phi_max", r"$\Phi_{max}$"), ("Phi_first_peak", r"$\Phi$ first peak"),
-               ("P_corner_max", r"$P$ max on the wall"))
+CONV_PANELS = (("Phi_max", r"largest force $\Phi_{max}$", PHI_LABEL),
+               ("Phi_first_peak", r"first force peak", PHI_LABEL),
+               ("P_corner_max", r"largest pressure on the wall", P_LABEL))
+
+_FLAG_TEXT = {1: "oscillatory", 2: "divergent", 3: "p out of [0.5, 4]", 4: "equal values", 5: "< 3 dx"}
 
 
 def dx_convergence(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) -> Path:
-    """Peaks vs dx at one tau, one line per wall distance; with >= 3 dx the observed order p
-    and the fine-grid GCI (Celik et al. 2008) per line, and the Richardson extrapolation."""
+    """Peaks vs dx at one tau, one line per wall distance; with >= 3 dx the observed order p and
+    the fine-grid GCI (Celik et al. 2008) per line where the sequence converges monotonically with
+    a plausible order (solver.post.convergence), else the reason. The Richardson extrapolation
+    (open marker at dx = 0) is drawn only then and never sets the axis range: the y range is
+    that of the computed values."""
     tau = _tau(study, tau)
     s = study.sel(tau=tau)
-    fig = _figure(12, 4.2, dpi)
+    fig = _figure(12, 4.8, dpi)
     axes = fig.subplots(1, len(CONV_PANELS))
     dx = s["dx"].values
-    for ax, (var, title) in zip(axes, CONV_PANELS):
+    for ax, (var, title, ylabel) in zip(axes, CONV_PANELS):
         da = s[var]
+        extrapolations = []
         for k, (label, sel) in enumerate(_combos(da, ["wall_distance", *_other_dims(study)])):
             y = da.sel(sel).transpose("dx").values
             text = label
             if len(dx) >= 3:
                 r = grid_convergence(dx, y)
-                if np.isfinite(r["order"]):
+                if r["flag"] == 0:
                     text += f": p = {r['order']:.2f}, GCI = {100 * r['gci_fine']:.1f} %"
-                    ax.plot([0.0], [r["extrapolated"]], marker=MARKERS[k % len(MARKERS)], color=f"C{k}",
-                            mfc="none", ms=6)
+                    extrapolations.append((r["extrapolated"], k))
                 else:
-                    text += ": p n/a" + (" (oscillatory)" if r["oscillatory"] == 1 else "")
+                    text += f": no order ({_FLAG_TEXT.get(r['flag'], 'n/a')})"
             ax.plot(dx * 1e3, y, marker=MARKERS[k % len(MARKERS)], color=f"C{k}", ms=4, label=text)
+        ylim = ax.get_ylim()  # from the data only
+        for value, k in extrapolations:
+            inside = ylim[0] <= value <= ylim[1]
+            ax.plot([0.0], [value if inside else (ylim[1] if value > ylim[1] else ylim[0])],
+                    marker=MARKERS[k % len(MARKERS)] if inside else ("^" if value > ylim[1] else "v"),
+                    color=f"C{k}", mfc="none", ms=6, clip_on=False)
+        ax.set_ylim(ylim)
+        ax.ticklabel_format(axis="y", useOffset=False)
         if len(dx) >= 3:
             ax.set_xlim(left=0)
-        ax.set_xlabel("dx [mm]")
+        ax.set_xlabel("particle spacing dx [mm]")
+        ax.set_ylabel(ylabel)
         ax.set_title(title)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=6)
-    note = ("open markers at dx = 0: Richardson extrapolation" if len(dx) >= 3
+        ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.16), frameon=False)
+    note = ("open markers at dx = 0: Richardson extrapolation (only for monotone convergence with "
+            "0.5 <= p <= 4; a triangle on the frame: off scale)" if len(dx) >= 3
             else "observed order needs >= 3 dx")
-    fig.suptitle(f"grid convergence ({_label('tau', tau)}); {note}", fontsize=10)
+    fig.suptitle(f"grid convergence ({_label('tau', tau)}); {note}", fontsize=9)
     return _save(fig, path, dpi)
 
 
+#: percentile of all valid P readings of the maps that sets the top of the shared colour scale
+#: (the corner impact peak is orders above the rest: a max-scaled map is one colour)
+VMAX_PERCENTILE = 99.0
+INVALID_COLOR = "0.85"
+
+
+def _wall_map(r, tau, dT):
+    """(T grid, Y, P(Y, T) on the grid) of a filtered file or dataset at ``tau``."""
+    ds = xr.open_dataset(r, engine="netcdf4", decode_times=False) if isinstance(r, (str, Path)) else r
+    try:
+        pw = ds["P_on_wall"]
+        if "tau" in pw.dims:
+            pw = pw.sel(tau=tau, method="nearest") if tau is not None else pw.isel(tau=0)
+        T = np.asarray(ds["T"].values, dtype=float)
+        Yw = np.asarray(ds["Y_on_wall"].values if "Y_on_wall" in ds.coords else
+                        ds["y_wall"].values / float(ds.attrs["column_height"]), dtype=float)
+        vals = np.asarray(pw.transpose("y_wall", "time").values, dtype=float)
+    finally:
+        if isinstance(r, (str, Path)):
+            ds.close()
+    grid = common_grid(float(T[-1]), dT)
+    return grid, Yw, np.stack([on_grid(T, row, grid) for row in vals])
+
+
+def map_scale(runs: Sequence[xr.Dataset | str | Path], *, tau=None, dT: float = 0.005) -> tuple[float, float]:
+    """(vmax, ymax) shared by the pressure maps of ``runs``: the :data:`VMAX_PERCENTILE`
+    percentile of every valid P, and the highest wall height Y with a valid reading."""
+    vals, ymax = [], 0.0
+    for r in runs:
+        _, Yw, img = _wall_map(r, tau, dT)
+        ok = np.isfinite(img)
+        if ok.any():
+            vals.append(img[ok])
+            ymax = max(ymax, float(Yw[np.flatnonzero(ok.any(axis=1))[-1]]))
+    if not vals:
+        return 1.0, 1.0
+    return max(float(np.percentile(np.concatenate(vals), VMAX_PERCENTILE)), 1e-6), ymax or 1.0
+
+
 def pressure_maps(runs: Sequence[xr.Dataset | str | Path], path, *, labels: Sequence[str] | None = None,
-                  tau=None, vmax=None, title: str = "", dpi: int = 120, dT: float = 0.005, **_) -> Path:
+                  tau=None, vmax=None, scale_runs: Sequence | None = None, title: str = "", dpi: int = 120,
+                  dT: float = 0.005, **_) -> Path:
     """P(Y, T) on the downstream wall (the paper's Fig. 4), one panel per run (wall distance).
 
-    ``runs`` are filtered files (docs/data-model.md) or their paths (opened lazily: only P_on_wall is
-    read); the panels share the colour scale (0 .. ``vmax``, default the largest value)."""
-    panels = []
-    for r in runs:
-        ds = xr.open_dataset(r, engine="netcdf4", decode_times=False) if isinstance(r, (str, Path)) else r
-        try:
-            pw = ds["P_on_wall"]
-            if "tau" in pw.dims:
-                pw = pw.sel(tau=tau, method="nearest") if tau is not None else pw.isel(tau=0)
-            T = np.asarray(ds["T"].values, dtype=float)
-            Yw = np.asarray(ds["Y_on_wall"].values if "Y_on_wall" in ds.coords else
-                            ds["y_wall"].values / float(ds.attrs["column_height"]), dtype=float)
-            vals = np.asarray(pw.transpose("y_wall", "time").values, dtype=float)
-        finally:
-            if isinstance(r, (str, Path)):
-                ds.close()
-        grid = common_grid(float(T[-1]), dT)
-        img = np.stack([on_grid(T, row, grid) for row in vals])
-        wet = np.flatnonzero(np.isfinite(img).any(axis=1))
-        panels.append((grid, Yw, img, wet))
-    finite = [p[2][np.isfinite(p[2])] for p in panels if np.isfinite(p[2]).any()]
-    top = float(vmax) if vmax is not None else (max(float(f.max()) for f in finite) if finite else 1.0)
-    ymax = max((p[1][p[3][-1]] for p in panels if p[3].size), default=1.0)
+    ``runs`` are filtered files (docs/data-model.md) or their paths (opened lazily: only
+    P_on_wall is read). Colour scale 0 .. ``vmax`` and Y range shared by every panel and, with
+    ``scale_runs`` (e.g. every run of the study at every dx), by every figure drawn with the same
+    ``scale_runs``: ``vmax`` default the 99th percentile of all valid readings of ``scale_runs``
+    (default ``runs``), larger values in the top colour; invalid readings (grey) are explained."""
+    from matplotlib.patches import Patch
+
+    panels = [_wall_map(r, tau, dT) for r in runs]
+    auto_vmax, ymax = map_scale(scale_runs if scale_runs is not None else runs, tau=tau, dT=dT)
+    top = float(vmax) if vmax is not None else auto_vmax
     n = len(panels)
     ncol = min(n, 3)
     nrow = math.ceil(n / ncol)
-    fig = _figure(4.3 * ncol + 0.8, 3.0 * nrow + 0.6, dpi)
+    fig = _figure(4.3 * ncol + 0.8, 3.0 * nrow + 1.2, dpi)
     axes = np.atleast_1d(fig.subplots(nrow, ncol, squeeze=False).ravel())
+    cmap = matplotlib.colormaps["turbo"].with_extremes(bad=INVALID_COLOR)
     im = None
-    for k, (grid, Yw, img, _) in enumerate(panels):
+    for k, (grid, Yw, img) in enumerate(panels):
         ax = axes[k]
         dy = float(np.median(np.diff(Yw))) if Yw.size > 1 else 1.0
-        im = ax.imshow(np.ma.masked_invalid(img), origin="lower", aspect="auto", cmap="turbo", vmin=0.0,
+        im = ax.imshow(np.ma.masked_invalid(img), origin="lower", aspect="auto", cmap=cmap, vmin=0.0,
                        vmax=top, interpolation="nearest",
                        extent=(grid[0], grid[-1], Yw[0] - dy / 2, Yw[-1] + dy / 2))
-        ax.set_ylim(0, min(ymax * 1.05, Yw[-1] + dy / 2))
+        ax.set_ylim(0, ymax * 1.05)
         wet_T = np.flatnonzero(np.isfinite(img).any(axis=0))
         if wet_T.size:  # start shortly before the first valid reading (the surge impact)
             ax.set_xlim(max(grid[0], grid[wet_T[0]] - 0.3), grid[-1])
         ax.set_title(labels[k] if labels else f"run {k + 1}", fontsize=9)
-        ax.set_xlabel(r"$T$")
-        ax.set_ylabel(r"$Y = y/H$")
+        ax.set_xlabel(T_LABEL)
+        ax.set_ylabel(r"height on the wall $Y = y/H$ [1]")
     for ax in axes[n:]:
         ax.set_visible(False)
     if im is not None:
-        fig.colorbar(im, ax=axes[:n].tolist(), label=r"$P = p/(\rho_0 g H)$", shrink=0.9)
+        how = "given" if vmax is not None else f"{VMAX_PERCENTILE:g}th percentile of all valid readings"
+        fig.colorbar(im, ax=axes[:n].tolist(), label=f"{P_LABEL}\n(top: {top:.3g}, {how})", shrink=0.9,
+                     extend="max")
+    fig.legend([Patch(facecolor=INVALID_COLOR, edgecolor="0.5")],
+               ["invalid reading: fewer fluid particles in the sensor support than sensor_min_fraction "
+                "of n_max (dry or splashed wall)"], loc="outside lower center", fontsize=7, frameon=False)
     tau_text = f", tau = {float(tau) * 1e3:g} ms" if tau is not None else ""
     fig.suptitle(f"pressure on the downstream wall P(Y, T){': ' + title if title else ''}{tau_text}",
                  fontsize=10)

@@ -137,3 +137,18 @@ def source_hash(layer: str | Iterable[str]) -> str:
         h.update(p.read_bytes())
         h.update(b"\0")
     return h.hexdigest()[:16]
+
+
+def remove_stale(folder, keep: Iterable, pattern: str = "*.png") -> list[Path]:
+    """Delete the files in ``folder`` matching ``pattern`` that are not in ``keep`` (paths), e.g.
+    the pressure maps of a dx that the current sweep no longer has, so that no figure of a previous
+    sweep is left beside the current ones. Safe when jobs run it side by side. Returns the
+    deleted paths."""
+    folder = Path(folder)
+    keep = {Path(p).resolve() for p in keep}
+    gone = []
+    for p in sorted(folder.glob(pattern)) if folder.is_dir() else []:
+        if p.resolve() not in keep:
+            p.unlink(missing_ok=True)
+            gone.append(p)
+    return gone

@@ -151,7 +151,8 @@ def config_schema(parameters: Mapping | None = None) -> dict:
                     "description": "resolution of the PNG figures (dots per inch)"},
             "pressure_map_vmax": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "default": None,
                                   "unit": "1", "description": "upper end of the colour scale of the "
-                                  "P(Y, T) maps; null: the largest filtered P_on_wall of the runs shown"},
+                                  "P(Y, T) maps (shared by all maps); null: the 99th percentile of all valid filtered "
+                                  "P_on_wall readings of the study's runs (the corner peak saturates)"},
         })
     validation = _validation_schema(params, case_props, obj)
     return {

@@ -172,9 +172,14 @@ class Study:
         return [f"L = {self.run_values[r]['wall_distance']:g} m" for r in self.group_runs(file_name)]
 
     def group_title(self, file_name: str) -> str:
-        """'dx~0.012_alpha~0.02' -> 'dx = 0.012, alpha = 0.02'."""
+        """'dx~0.012_alpha~0.02' -> 'dx = 0.012 m, alpha = 0.02' (with the key's unit)."""
         group = group_from_file_name(self, file_name)
-        return ", ".join(part.replace("~", " = ") for part in group.split("/"))
+        parts = []
+        for part in group.split("/"):
+            key, _, val = part.partition("~")
+            unit = PARAMETERS[key].unit if key in PARAMETERS else "1"
+            parts.append(f"{key} = {val}" + (f" {unit}" if unit not in ("1", "-", "") else ""))
+        return ", ".join(parts)
 
     def nested_case(self, rid: str) -> dict:
         return nested_case(self.runs[rid])

@@ -66,9 +66,12 @@ rule fig_dx_convergence:
         "../scripts/plot_study.py"
 
 
+# One figure per dx group; all share the colour scale and Y range (computed from every run's
+# filtered file, `scale`), and each job deletes the maps of groups no longer swept (`current`).
 rule fig_pressure_map:
     input:
-        lambda w: [FILTERED.format(run=r, tau=FIGURE_TAU) for r in STUDY.group_runs(w.group)],
+        runs=lambda w: [FILTERED.format(run=r, tau=FIGURE_TAU) for r in STUDY.group_runs(w.group)],
+        scale=[FILTERED.format(run=r, tau=FIGURE_TAU) for r in STUDY.run_ids],
     output:
         report("results/figures/pressure_maps/{group}.png", caption="../report/pressure_map.rst",
                category="Pressure maps", labels={"runs": "{group}", "figure": "P(Y, T)"}),
@@ -77,6 +80,7 @@ rule fig_pressure_map:
         labels=lambda w: STUDY.group_labels(w.group),
         title=lambda w: STUDY.group_title(w.group),
         options=dict(_FIG, vmax=config["figures"]["pressure_map_vmax"]),
+        current=[f for f in FIGURES if "/pressure_maps/" in f],
         code=PLOTS_HASH,
     log:
         "logs/figures/pressure_maps/{group}.log",

@@ -564,8 +564,9 @@ properties:
         exclusiveMinimum: 0.0
         default: null
         unit: '1'
-        description: 'upper end of the colour scale of the P(Y, T) maps; null: the largest filtered P_on_wall
-          of the runs shown'
+        description: 'upper end of the colour scale of the P(Y, T) maps (shared by all maps); null: the
+          99th percentile of all valid filtered P_on_wall readings of the study''s runs (the corner peak
+          saturates)'
     default: {}
   validation:
     type: object
