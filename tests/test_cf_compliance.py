@@ -55,13 +55,14 @@ def files(tmp_path_factory):
     # a study file from the real run (one run) and one with 3 dx (the convergence variables)
     filt = open_dataset(d / "filtered.nc")
     metrics = [run_metrics(filt, tau=t, coords={"dx": 0.03, "wall_distance": 1.01}) for t in (0.002, 0.004)]
+    write_dataset(metrics[0], d / "metrics.nc")
     write_dataset(aggregate(metrics, ["dx", "wall_distance"]), d / "study.nc")
     write_dataset(aggregate(synthetic_metrics(dxs=(0.03, 0.025, 0.02)), ["dx", "wall_distance"]),
                   d / "study3.nc")
     return d
 
 
-@pytest.mark.parametrize("name", ["run.nc", "filtered.nc", "study.nc", "study3.nc"])
+@pytest.mark.parametrize("name", ["run.nc", "filtered.nc", "metrics.nc", "study.nc", "study3.nc"])
 def test_cf_checker_reports_no_errors_and_no_warnings(files, name):
     assert cf_failures(files / name) == []
 

@@ -132,6 +132,13 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
     out["T"].attrs.update(units="1", long_name="non-dimensional time T = t sqrt(g/H)")
     scalars = {"tau": float(tau), **{k: v for k, v in (coords or {}).items()}}
     out = out.assign_coords({k: v for k, v in scalars.items()})
+    for k in scalars:  # CF: units and long_name on the scalar coordinates too
+        out[k].attrs = ({"units": "s", "long_name": "smoothing time period of the time filter, eq. (8)"}
+                        if k == "tau" else {"units": str(ds.attrs.get(f"{k}_units", "1")),
+                                            "long_name": f"swept case key {k}"})
+    if "Y" in out.coords:
+        out["Y"].attrs.setdefault("long_name", "sensor height Y = y/H")
+        out["Y"].attrs.setdefault("units", "1")
     out.attrs = without_orphan_units(
         {k: v for k, v in ds.attrs.items() if isinstance(v, (str, int, float, np.number))})
     out.attrs.update(impact_sensor=impact_sensor, impact_threshold=float(impact_threshold),
