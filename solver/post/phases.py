@@ -37,15 +37,15 @@ PHASES = ("impact", "runup", "fallback")
 RUNUP_LEVEL = 1.0
 
 
-def runup_height(P_wall, Y_wall) -> np.ndarray:
+def runup_height(P_on_wall, Y_on_wall) -> np.ndarray:
     """Y_run(T): top of the contiguous valid wall-array readings from the bed [1].
 
-    ``P_wall`` (y_wall, time) with NaN for invalid readings; ``Y_wall`` the sensor heights,
+    ``P_on_wall`` (y_wall, time) with NaN for invalid readings; ``Y_on_wall`` the sensor heights,
     equally spaced from the bed (sensor k covers [Y_k - dY/2, Y_k + dY/2]). 0 where the lowest
     sensor is dry.
     """
-    valid = np.isfinite(np.asarray(P_wall, dtype=float))
-    Y = np.asarray(Y_wall, dtype=float)
+    valid = np.isfinite(np.asarray(P_on_wall, dtype=float))
+    Y = np.asarray(Y_on_wall, dtype=float)
     dY = float(Y[1] - Y[0]) if Y.size > 1 else 2.0 * float(Y[0])
     n = np.where(valid.all(axis=0), valid.shape[0], np.argmax(~valid, axis=0))
     return np.where(n > 0, Y[0] - 0.5 * dY + n * dY, 0.0)
