@@ -14,6 +14,7 @@ import pytest
 
 from solver.io import open_dataset, write_dataset
 from solver.post.aggregate import aggregate
+from solver.post.answer import build_answer
 from solver.post.metrics import run_metrics
 
 from synthetic import synthetic_metrics
@@ -57,17 +58,18 @@ def files(tmp_path_factory):
     metrics = [run_metrics(filt, tau=t, coords={"dx": 0.03, "wall_distance": 1.01}) for t in (0.002, 0.004)]
     write_dataset(metrics[0], d / "metrics.nc")
     write_dataset(aggregate(metrics, ["dx", "wall_distance"]), d / "study.nc")
-    write_dataset(aggregate(synthetic_metrics(dxs=(0.03, 0.025, 0.02)), ["dx", "wall_distance"]),
-                  d / "study3.nc")
+    study3 = aggregate(synthetic_metrics(dxs=(0.03, 0.025, 0.02)), ["dx", "wall_distance"])
+    write_dataset(study3, d / "study3.nc")
+    write_dataset(build_answer(study3, tau=0.002), d / "answer.nc")
     return d
 
 
-@pytest.mark.parametrize("name", ["run.nc", "filtered.nc", "metrics.nc", "study.nc", "study3.nc"])
+@pytest.mark.parametrize("name", ["run.nc", "filtered.nc", "metrics.nc", "study.nc", "study3.nc", "answer.nc"])
 def test_cf_checker_reports_no_errors_and_no_warnings(files, name):
     assert cf_failures(files / name) == []
 
 
-@pytest.mark.parametrize("name", ["run.nc", "filtered.nc", "study.nc"])
+@pytest.mark.parametrize("name", ["run.nc", "filtered.nc", "study.nc", "answer.nc"])
 def test_units_attributes_stand_beside_their_values(files, name):
     ds = open_dataset(files / name)
     orphans = [k for k in ds.attrs if k.endswith("_units") and k[:-len("_units")] not in ds.attrs]

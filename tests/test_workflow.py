@@ -408,7 +408,7 @@ def test_plain_command_resumes_after_ctrl_c(wf, tmp_path):
     out = r.stdout + r.stderr
     assert r.returncode == 0, out[-6000:]
     assert "IncompleteFilesException" not in out
-    _check_study(wf / "results" / "study.nc", 2, 2, 2)
+    _check_study(wf / "results" / "study.nc", 2, 2, 2, members={0.03: 1, 0.025: 2})
     assert _dry_run_jobs(wf, env) == {}
 
 

@@ -32,7 +32,7 @@ from typing import Sequence
 import numpy as np
 import xarray as xr
 
-from .convergence import grid_convergence
+from .convergence import FLAGS, grid_convergence
 from .phases import PHASES
 from .signals import select_tau
 
@@ -57,7 +57,7 @@ def _finest_stats(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.Data
     return fine, xr.full_like(fine, np.nan), xr.full_like(fine, np.nan)
 
 
-def _gci(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray]:
+def _gci(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.DataArray]:
     med = da.median("member", skipna=True) if "member" in da.dims else da
     h = med["dx"].values
     other = [d for d in med.dims if d != "dx"]
@@ -65,13 +65,13 @@ def _gci(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray]:
     flat = stacked.values.reshape(h.size, -1)
     gci = np.full(flat.shape[1], np.nan)
     order = np.full(flat.shape[1], np.nan)
+    flag = np.zeros(flat.shape[1], "i1")
     for j in range(flat.shape[1]):
         r = grid_convergence(h, flat[:, j])
-        gci[j], order[j] = r["gci_fine"], r["order"]
+        gci[j], order[j], flag[j] = r["gci_fine"], r["order"], r["flag"]
     shape = [med.sizes[d] for d in other]
     coords = {d: med[d] for d in other}
-    return (xr.DataArray(gci.reshape(shape), dims=other, coords=coords),
-            xr.DataArray(order.reshape(shape), dims=other, coords=coords))
+    return tuple(xr.DataArray(a.reshape(shape), dims=other, coords=coords) for a in (gci, order, flag))
 
 
 def _extreme(L: np.ndarray, med: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[float, float, float, float]:
@@ -129,12 +129,15 @@ def build_answer(study: xr.Dataset, tau=None, candidates: Sequence[str] = CANDID
         da = st[m]
         long = da.attrs.get("long_name", m)
         med, lo, hi = _finest_stats(da)
-        gci, order = _gci(da) if st.sizes["dx"] >= 3 else (xr.full_like(med, np.nan),) * 2
+        gci, order, flag = _gci(da)
         out[m] = med.assign_attrs(_attrs("1", f"{long}: ensemble median at the finest dx"))
         out[f"{m}_p2_5"] = lo.assign_attrs(_attrs("1", f"{long}: 2.5 % of the ensemble at the finest dx"))
         out[f"{m}_p97_5"] = hi.assign_attrs(_attrs("1", f"{long}: 97.5 % of the ensemble at the finest dx"))
         out[f"{m}_gci"] = gci.assign_attrs(_attrs("1", f"grid convergence index of {m} (relative, fine grid)"))
         out[f"{m}_order"] = order.assign_attrs(_attrs("1", f"observed order of convergence of {m} in dx"))
+        out[f"{m}_convergence_flag"] = flag.assign_attrs({
+            "long_name": f"grid-convergence class of {m} over the three finest dx",
+            "flag_values": np.array(sorted(FLAGS), "i1"), "flag_meanings": " ".join(FLAGS[k] for k in sorted(FLAGS))})
         band = np.abs(med) * gci.fillna(0.0)
         out[f"{m}_lower"] = xr.concat([lo, med - band], "k").min("k", skipna=True).assign_attrs(
             _attrs("1", f"lower end of {m}'s band: ensemble 2.5 % and median - GCI |median|"))

@@ -102,7 +102,8 @@ def grid_convergence(h: Sequence[float], f: Sequence[float], safety: float = 1.2
     return res
 
 
-CONVERGENCE_VARIABLES = ("Phi_max", "Phi_first_peak", "P_corner_max")
+CONVERGENCE_VARIABLES = ("Phi_max", "Phi_first_peak", "P_corner_max", "Phi_impact_max", "Phi_runup_max",
+                         "Phi_fallback_max")
 
 
 def add_convergence(study: xr.Dataset, variables: Sequence[str] = CONVERGENCE_VARIABLES) -> xr.Dataset:
