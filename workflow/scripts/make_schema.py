@@ -9,7 +9,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from solver.study.schema import case_parameter_table, replace_block, schema_yaml, study_key_table
+from solver.study.docs import case_parameter_table, replace_block, study_key_table
+from solver.study.schema import schema_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
