@@ -504,3 +504,12 @@ def test_validation_end_to_end_tiny(wf):
     html = (wf / "results" / "report.html").read_text(errors="replace")
     assert "resolution_sensitivity.png" in html and "Fig. 2 for dx = 0.03 m" in html
     print(f"tiny validation run: {elapsed:.1f} s")
+
+
+def test_dry_run_ensemble_validation(wf):
+    r = snakemake(wf, "-n", "--cores", "2", "ensemble_validation", "--configfile", "config/lobovsky_ensemble.yaml")
+    assert r.returncode == 0, r.stderr + r.stdout
+    c = _job_counts(r.stdout)
+    assert c["simulate"] == 10 and c["filter"] == 10 and c["ensemble_compare"] == 1
+    assert "results/validation/ensemble_dx~0.006.md" in r.stdout
+    assert "results/runs/dx~0.006/wall_distance~1.01/member~9/run.nc" in r.stdout

@@ -28,7 +28,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ..config import LOBOVSKY_CASE, PARAMETERS
+from ..config import LOBOVSKY_CASE, LOBOVSKY_GEOMETRY, PARAMETERS
 from .schema import REQUIRED_SWEEP, VALIDATION_DEFAULTS, StudyConfigError
 
 #: Order of the run dimensions in directory names and in study.nc (others follow, sorted).
@@ -145,7 +145,8 @@ class Study:
         if ens_dx is not None and members > 1:
             for d in ens_dx:
                 if not any(math.isclose(float(d), float(v), rel_tol=1e-9) for v in sweep["dx"]):
-                    raise StudyConfigError(f"config key 'ensemble.dx' = {d} must be one of sweep.dx {sweep['dx']}")
+                    raise StudyConfigError(f"config key 'ensemble.dx' = {d} must be one of sweep.dx {sweep['dx']} "
+                                           "(a config file that changes sweep.dx sets ensemble.dx too; null: every dx)")
         return study
 
     # -- names ---------------------------------------------------------------------------------
@@ -162,6 +163,17 @@ class Study:
             if format_value(t) == tau_id:
                 return t
         raise KeyError(tau_id)
+
+    def lobovsky_members(self) -> dict[str, list[str]]:
+        """dx id -> run ids of the ensemble members of the Lobovsky case (its geometry,
+        solver.config.LOBOVSKY_GEOMETRY), where at least 2 members ran (target ensemble_validation)."""
+        out: dict[str, list[str]] = {}
+        for rid, case in self.runs.items():
+            if MEMBER_DIM not in self.run_values[rid]:
+                continue
+            if all(math.isclose(float(case[k]), float(LOBOVSKY_CASE[k]), rel_tol=1e-9) for k in LOBOVSKY_GEOMETRY):
+                out.setdefault(format_value(case["dx"]), []).append(rid)
+        return {d: r for d, r in out.items() if len(r) >= 2}
 
     @property
     def answer_tau(self) -> float:

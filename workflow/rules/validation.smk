@@ -168,3 +168,31 @@ rule validation_summary_figure:
         "logs/validation/summary_figure.log",
     script:
         "../scripts/validation_summary_figure.py"
+
+
+# An ensemble of the Lobovsky case against the experiment's run-to-run scatter (Table 2, the P2
+# band): `snakemake --cores 2 ensemble_validation --configfile config/lobovsky_ensemble.yaml`.
+ENSEMBLE_VALIDATION = STUDY.lobovsky_members()
+
+
+rule ensemble_validation:
+    input:
+        [f"{VDIR}/ensemble_dx~{d}.{ext}" for d in ENSEMBLE_VALIDATION for ext in ("nc", "md")],
+
+
+rule ensemble_compare:
+    input:
+        lambda w: [FILTERED.format(run=r, tau=FIGURE_TAU) for r in ENSEMBLE_VALIDATION[w.edx]],
+    output:
+        nc=VDIR + "/ensemble_dx~{edx}.nc",
+        md=report(VDIR + "/ensemble_dx~{edx}.md", caption="../report/ensemble_validation.rst",
+                  category="Validation", subcategory="Ensemble", labels={"figure": "dx = {edx} m"}),
+    params:
+        tau=STUDY.figure_tau,
+        code=POST_HASH,
+    wildcard_constraints:
+        edx=_alternatives(ENSEMBLE_VALIDATION) or "none",
+    log:
+        "logs/validation/ensemble_dx~{edx}.log",
+    script:
+        "../scripts/ensemble_compare.py"
