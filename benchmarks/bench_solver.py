@@ -15,11 +15,11 @@ import time
 import numba
 import numpy as np
 
-from solver import geometry
+from solver.sph import geometry
 from solver.config import Case
-from solver.kernel import SUPPORT
-from solver.neighbours import Grid, pairs_within
-from solver.simulate import simulate
+from solver.sph.kernel import SUPPORT
+from solver.sph.neighbours import Grid, pairs_within
+from solver.sph.simulate import simulate
 
 
 def neighbours_per_particle(case):

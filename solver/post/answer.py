@@ -86,9 +86,9 @@ def _extreme(L: np.ndarray, med: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> 
 
 
 def _fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
-    """log y = log a + k log x: (k, a, standard error of k)."""
+    """log y = log a + k log x: (k, a, standard error of k); NaN with fewer than 3 points."""
     ok = np.isfinite(x) & np.isfinite(y) & (x > 0) & (y > 0)
-    if ok.sum() < 2:
+    if ok.sum() < 3:
         return math.nan, math.nan, math.nan
     X, Y = np.log(x[ok]), np.log(y[ok])
     A = np.vstack([X, np.ones_like(X)]).T

@@ -69,7 +69,9 @@ def answer_markdown(ans: xr.Dataset) -> str:
         if f"{m}_L_extreme" not in ans:
             continue
         Ls = float(ans[f"{m}_L_extreme"])
-        j = int(np.argmin(np.abs(L - Ls))) if math.isfinite(Ls) else 0
+        if not math.isfinite(Ls):
+            continue
+        j = int(np.argmin(np.abs(L - Ls)))
         where = "inside the swept range" if float(ans[f"{m}_extreme_interior"]) > 0.5 else \
             "at an end of the swept range (no interior extreme found)"
         lines.append(f"* Largest `{m}` = {_band(ans, m, j)} at L = {Ls:g} m, {where}; distances whose band "
