@@ -193,7 +193,10 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         nbr, cnt, nbrw, cntw = lists.fluid_args
         eos.pressure_field(rho, rho0, c0, gam, p)
         set_walls()
-        if nu.reinit_every and step > 0 and step % nu.reinit_every == 0:
+        reinit = bool(nu.reinit_every) and step > 0 and step % nu.reinit_every == 0
+        if reinit:
+            # eq. (6) filters rho^n only; the step that follows is an Euler step (it does not use
+            # rho^{n-1}), so both leapfrog chains restart from the filtered field
             rho_new = np.empty(n)
             integrator.shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, rho_new)
             rho, rho_old = rho_new, rho_new.copy()
@@ -212,7 +215,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             raise SimulationError(f"time step collapsed (dt = {dt:g} s) at T = {t / tscale:.4f}")
         x_new, y_new, u_new, v_new, rho_new = (np.empty(n) for _ in range(5))
         integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, dt,
-                               step % nu.euler_every == 0, x_new, y_new, u_new, v_new, rho_new)
+                               reinit or step % nu.euler_every == 0, x_new, y_new, u_new, v_new, rho_new)
         u_old, v_old, rho_old = u, v, rho
         x, y, u, v, rho = x_new, y_new, u_new, v_new, rho_new
         t += dt

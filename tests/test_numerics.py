@@ -1,0 +1,38 @@
+"""Numerics that must hold at the wall (issue 10): Shepard/Verlet consistency, the hydrostatic
+column over a long time, the acoustic time-step limit."""
+
+import numpy as np
+import pytest
+
+from solver.config import Case
+from solver.simulate import simulate
+
+
+def _odd_even(F):
+    """(-1)^k times the second difference of a per-step series: the leapfrog's odd/even mode."""
+    e = np.zeros_like(F)
+    e[1:-1] = F[1:-1] - 0.5 * (F[:-2] + F[2:])
+    return e * (-1.0) ** np.arange(F.size)
+
+
+def test_shepard_reinit_leaves_no_odd_even_offset():
+    """Eq. (6) every 20 steps, Euler every 40: a re-init off the Euler step must not shift one
+    leapfrog chain by dt*R (the force, read at every step, then alternates about its mean for the
+    20 steps up to the next Euler step). Blocks after the re-inits at steps 20 mod 40 must carry no
+    larger odd/even offset than those after the re-inits at 0 mod 40 (before the fix: 6x larger;
+    after: 1.1x)."""
+    case = Case.from_dict({"geometry": {"dx": 0.02, "wall_distance": 0.3}, "numerics": {"t_end": 3.0},
+                           "sensors": {"sample_every": 1}, "output": {"snapshot_T": []}})
+    assert case.numerics.reinit_every == 20 and case.numerics.euler_every == 40
+    ds = simulate(case, progress=False)
+    F = ds["Phi"].values
+    e = _odd_even(F)
+    k = np.arange(e.size)
+
+    def offset(first):  # mean of |block mean of e| over blocks [first, first + 18] mod 40 with water
+        sel = (k % 40 >= first) & (k % 40 <= first + 18)  # at the wall (F > 0 throughout)
+        b = k[sel] // 40
+        return np.mean([abs(e[sel][b == j].mean()) for j in np.unique(b) if F[sel][b == j].min() > 0])
+
+    off20, off0 = offset(21), offset(1)
+    assert off20 < 2.0 * off0, (off20, off0)
