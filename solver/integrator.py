@@ -36,17 +36,28 @@ def verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, dt, 
 
 
 @njit(**JIT)
-def time_step(acc_x, acc_y, visc_rate, h, c0, cfl):
-    """dt [s] = cfl * min( min_i sqrt(h/|a_i|), min_i h / (c0 + visc_rate_i) ) (Monaghan & Kos 1999)."""
+def time_step(acc_x, acc_y, visc_rate, rho, rhow, h, c0, rho0, gamma, cfl):
+    """dt [s] = cfl * min( min_i sqrt(h/|a_i|), h / (c_max + max_i visc_rate_i) ) (Monaghan & Kos 1999).
+
+    c_max = c0 (rho_max/rho0)^((gamma-1)/2) is the largest local sound speed of eq. (4) over the
+    fluid (rho) and wall (rhow) densities (at 2-5 % compression 6-16 % above c0).
+    """
     amax = 0.0
     vmax = 0.0
+    rmax = rho0
     for i in range(acc_x.shape[0]):
         a2 = acc_x[i] * acc_x[i] + acc_y[i] * acc_y[i]
         if a2 > amax:
             amax = a2
         if visc_rate[i] > vmax:
             vmax = visc_rate[i]
-    dt_cv = h / (c0 + vmax)
+        if rho[i] > rmax:
+            rmax = rho[i]
+    for i in range(rhow.shape[0]):
+        if rhow[i] > rmax:
+            rmax = rhow[i]
+    c_max = c0 * (rmax / rho0) ** (0.5 * (gamma - 1.0))
+    dt_cv = h / (c_max + vmax)
     dt_f = math.sqrt(h / math.sqrt(amax)) if amax > 0.0 else np.inf
     return cfl * min(dt_f, dt_cv)
 

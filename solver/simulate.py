@@ -172,7 +172,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     equations.fluid_rates(xo, yo, u, v, rho, p, *lists.fluid_args[:2], xw, yw, uw, vw, rhow, pw,
                           *lists.fluid_args[2:], m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g,
                           acc_x, acc_y, drho, visc)
-    integrator.time_step(acc_x, acc_y, visc, h, c0, nu.cfl)
+    integrator.time_step(acc_x, acc_y, visc, rho, rhow, h, c0, rho0, gam, nu.cfl)
     integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, 1e-9, True,
                            *(np.empty(n) for _ in range(5)))
 
@@ -210,7 +210,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             break
         equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, xw, yw, uw, vw, rhow, pw, nbrw, cntw,
                               m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, acc_x, acc_y, drho, visc)
-        dt = min(integrator.time_step(acc_x, acc_y, visc, h, c0, nu.cfl), t_stop - t)
+        dt = min(integrator.time_step(acc_x, acc_y, visc, rho, rhow, h, c0, rho0, gam, nu.cfl), t_stop - t)
         if not dt > 0.0:
             raise SimulationError(f"time step collapsed (dt = {dt:g} s) at T = {t / tscale:.4f}")
         x_new, y_new, u_new, v_new, rho_new = (np.empty(n) for _ in range(5))

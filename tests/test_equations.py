@@ -72,11 +72,11 @@ def test_fluid_rates_match_reference(state):
     nbr, cnt, nbrw, cntw = s["lists"].fluid_args
     args = (s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], nbr, cnt, s["xw"], s["yw"], s["uw"], s["vw"],
             s["rhow"], s["pw"], nbrw, cntw, s["m"], s["P"].vol_w, s["P"].h, c.c0,
-            0.1, 0.05, ph.delta, ph.g)
+            0.1, 0.05, ph.delta, ph.g, 0.5 * ph.delta, 0.8 * ph.rho0 * ph.g / c.c0 ** 2)
     equations.fluid_rates(*args, ax, ay, dr, vis)
     rax, ray, rdr = ref.rates(s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], s["m"], s["xw"], s["yw"],
                               s["uw"], s["vw"], s["rhow"], s["pw"], s["P"].vol_w, s["P"].h, c.c0, 0.1, 0.05,
-                              ph.delta, ph.g)
+                              ph.delta, ph.g, 0.5 * ph.delta, 0.8 * ph.rho0 * ph.g / c.c0 ** 2)
     scale_a = np.abs(rax).max() + np.abs(ray).max()
     np.testing.assert_allclose(ax, rax, atol=1e-10 * scale_a)
     np.testing.assert_allclose(ay, ray, atol=1e-10 * scale_a)
@@ -142,10 +142,10 @@ def test_momentum_conserved_without_gravity_and_walls():
         ax, ay, dr, vis = (np.empty(n) for _ in range(4))
         nbr, cnt, nbrw, cntw = lists.fluid_args
         equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, empty, empty, empty, empty, empty, empty, nbrw,
-                              cntw, m, dx * dx, h, c0, 0.1, 0.1, 0.1, 0.0, ax, ay, dr, vis)
+                              cntw, m, dx * dx, h, c0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.0, ax, ay, dr, vis)
         force_scale = np.sum(m * np.hypot(ax, ay))
         assert abs(np.sum(m * ax)) < 1e-12 * force_scale and abs(np.sum(m * ay)) < 1e-12 * force_scale
-        dt = integrator.time_step(ax, ay, vis, h, c0, 0.25)
+        dt = integrator.time_step(ax, ay, vis, rho, empty, h, c0, rho0, gamma, 0.25)
         new = [np.empty(n) for _ in range(5)]
         integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, ax, ay, dr, dt, step % 40 == 0, *new)
         u_old, v_old, rho_old = u, v, rho

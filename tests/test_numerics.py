@@ -4,6 +4,7 @@ column over a long time, the acoustic time-step limit."""
 import numpy as np
 import pytest
 
+from solver import integrator
 from solver.config import Case
 from solver.simulate import simulate
 
@@ -36,3 +37,20 @@ def test_shepard_reinit_leaves_no_odd_even_offset():
 
     off20, off0 = offset(21), offset(1)
     assert off20 < 2.0 * off0, (off20, off0)
+
+
+def test_acoustic_dt_uses_largest_local_sound_speed():
+    rho0, c0, gamma, h, cfl = 997.0, 24.0, 7.0, 0.003, 0.25
+    n = 50
+    zero = np.zeros(n)
+    rho = np.full(n, rho0)
+    assert integrator.time_step(zero, zero, zero, rho, np.zeros(0), h, c0, rho0, gamma, cfl) == \
+        pytest.approx(cfl * h / c0, rel=1e-12)
+    rho[7] = 1.03 * rho0  # 3 % compression: c = c0 * 1.03^3
+    dt = integrator.time_step(zero, zero, zero, rho, np.zeros(0), h, c0, rho0, gamma, cfl)
+    assert dt == pytest.approx(cfl * h / (c0 * 1.03 ** 3), rel=1e-12)
+    # a compressed wall particle counts too (its density enters the pair terms)
+    rhow = np.full(10, rho0)
+    rhow[3] = 1.05 * rho0
+    dt = integrator.time_step(zero, zero, zero, rho, rhow, h, c0, rho0, gamma, cfl)
+    assert dt == pytest.approx(cfl * h / (c0 * 1.05 ** 3), rel=1e-12)
