@@ -66,7 +66,8 @@ for sk in skins:
 
     def rates():
         equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, xw, yw, uw, vw, rhow, pw, nbrw, cntw, m, P.vol_w,
-                              h, c0, ph.alpha, ph.beta, ph.delta, ph.g, *out)
+                              h, c0, ph.alpha, ph.beta, ph.delta, ph.g, ph.delta * ph.delta_wall_weight,
+                              ph.delta_hydrostatic * ph.rho0 * ph.g / c0 ** 2, *out)
 
     state = [x, y, u, v, rho, m, u.copy(), v.copy(), rho.copy(), np.arange(n)]
 

@@ -68,6 +68,11 @@ class Physics:
                       "paper's dimensional delta equals delta * particle volume)", minimum=0.0, maximum=1.0)
     h_factor: float = _p(1.0, "1", "smoothing length h = h_factor * dx (Gaussian kernel, support 3h)",
                          minimum=0.8, maximum=2.0)
+    delta_wall_weight: float = _p(1.0, "1", "weight of the fluid-wall pairs in the diffusion eq. (5), as a "
+                                  "fraction of delta (0 = walls take no part)", minimum=0.0, maximum=1.0)
+    delta_hydrostatic: float = _p(1.0, "1", "hydrostatic correction of the diffusion eq. (5) (Fourtakas et "
+                                  "al. 2019): psi_ij = rho_j - rho_i - delta_hydrostatic * rho0 g (y_i - y_j)"
+                                  " / c0^2 (0 = the plain form, 1 = corrected)", minimum=0.0, maximum=1.0)
 
 
 @dataclass(frozen=True)

@@ -25,14 +25,17 @@ def continuity_ij(rho_i, vol_j, uij, vij, gx, gy):
 
 
 @njit(**JIT)
-def diffusion_ij(rho_i, rho_j, vol_j, w_ij, delta, h, c0):
-    """Term of eq. (5): 2 delta h c0 (rho_j - rho_i) (x_j - x_i).nabla_i W_ij / |x_ij|^2 * m_j/rho_j.
+def diffusion_ij(rho_i, rho_j, drho_h, vol_j, w_ij, delta, h, c0):
+    """Term of eq. (5): 2 delta h c0 psi_ij (x_j - x_i).nabla_i W_ij / |x_ij|^2 * m_j/rho_j.
 
-    For the Gaussian of eq. (1), (x_j - x_i).nabla_i W_ij / |x_ij|^2 = 2 W_ij / h^2 exactly, so the
-    term needs no division. ``delta`` is dimensionless (Molteni & Colagrossi 2009); the paper's
-    dimensional delta [m2] is delta * m_j/rho_j. Units kg m-3 s-1.
+    psi_ij = (rho_j - rho_i) - drho_h with drho_h = rho^H_j - rho^H_i the hydrostatic density
+    difference of the pair (Fourtakas et al. 2019, Comput. Fluids 190, 346; drho_h = 0 gives the
+    plain Molteni & Colagrossi 2009 form of the paper). For the Gaussian of eq. (1),
+    (x_j - x_i).nabla_i W_ij / |x_ij|^2 = 2 W_ij / h^2 exactly, so the term needs no division.
+    ``delta`` is dimensionless; the paper's dimensional delta [m2] is delta * m_j/rho_j.
+    Units kg m-3 s-1.
     """
-    return 4.0 * delta * c0 / h * (rho_j - rho_i) * w_ij * vol_j
+    return 4.0 * delta * c0 / h * (rho_j - rho_i - drho_h) * w_ij * vol_j
 
 
 @njit(**JIT)
@@ -60,9 +63,14 @@ def momentum_ij(m_j, prho2_i, prho2_j, pi_ij, gx, gy):
 @njit(**JIT_PARALLEL)
 def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
                 xw, yw, uw, vw, rhow, pw, nbrw, cntw,
-                m, vol_w, h, c0, alpha, beta, delta, g,
+                m, vol_w, h, c0, alpha, beta, delta, g, delta_wall, k_hydro,
                 acc_x, acc_y, drho, visc_rate):
     """Fill the rates of every fluid particle i (eqs. 2, 3, 5) from fluid and wall neighbours.
+
+    Diffusion eq. (5): coefficient ``delta`` for fluid pairs and ``delta_wall`` for fluid-wall
+    pairs (0: walls take no part); the hydrostatic density difference of a pair is
+    drho_h = k_hydro (y_i - y_j) (k_hydro = rho0 g / c0^2: the inverse of eq. (4) for the
+    pressure rho0 g (y_i - y_j) to first order, Fourtakas et al. 2019; 0: the plain form).
 
     m[j] [kg m-1] are the fluid masses; a wall particle has the fixed volume vol_w [m2 per m]
     (its lattice cell) and the mass rhow[j] * vol_w. acc_x, acc_y [m s-2] include gravity (0, -g); drho [kg m-3 s-1] includes the diffusion
@@ -113,7 +121,7 @@ def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
             uij = ui - u[j]
             vij = vi - v[j]
             dr += continuity_ij(rhoi, volj, uij, vij, gx, gy)
-            dr += diffusion_ij(rhoi, rhoj, volj, w, delta, h, c0)
+            dr += diffusion_ij(rhoi, rhoj, k_hydro * ryy, volj, w, delta, h, c0)
             mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
             vmax = max(vmax, abs(mu))
             pij = artificial_viscosity_ij(min(mu, 0.0), inv_rhoi, inv_rho[j], c0, alpha, beta)
@@ -130,7 +138,7 @@ def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
             w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2)
             rhoj = rhow[j]
             dr += continuity_ij(rhoi, vol_w, ui, vi, gx, gy)  # the wall is at rest
-            dr += diffusion_ij(rhoi, rhoj, vol_w, w, delta, h, c0)
+            dr += diffusion_ij(rhoi, rhoj, k_hydro * ryy, vol_w, w, delta_wall, h, c0)
             uij = ui - uw[j]
             vij = vi - vw[j]
             mu = h * (uij * rx + vij * ryy) / (r2 + eta2)

@@ -89,6 +89,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     h, c0 = parts.h, case.c0
     m, vol_w = parts.mass, parts.vol_w
     rho0, gam, g = ph.rho0, ph.gamma, ph.g
+    delta_w = ph.delta * ph.delta_wall_weight
+    k_hydro = ph.delta_hydrostatic * rho0 * g / (c0 * c0)  # drho_H of a pair = k_hydro (y_i - y_j)
     n_l = parts.n_layers
     top = 2.0 * case.geometry.tank_height
     skin = SKIN_FACTOR * h
@@ -171,7 +173,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     sensors.sensor_readings(xs_pt, y_pt, x, y, p, order, cs, *ga, h, p_pt, n_pt)
     equations.fluid_rates(xo, yo, u, v, rho, p, *lists.fluid_args[:2], xw, yw, uw, vw, rhow, pw,
                           *lists.fluid_args[2:], m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g,
-                          acc_x, acc_y, drho, visc)
+                          delta_w, k_hydro, acc_x, acc_y, drho, visc)
     integrator.time_step(acc_x, acc_y, visc, rho, rhow, h, c0, rho0, gam, nu.cfl)
     integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, 1e-9, True,
                            *(np.empty(n) for _ in range(5)))
@@ -209,7 +211,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         if done:
             break
         equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, xw, yw, uw, vw, rhow, pw, nbrw, cntw,
-                              m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, acc_x, acc_y, drho, visc)
+                              m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, delta_w, k_hydro,
+                              acc_x, acc_y, drho, visc)
         dt = min(integrator.time_step(acc_x, acc_y, visc, rho, rhow, h, c0, rho0, gam, nu.cfl), t_stop - t)
         if not dt > 0.0:
             raise SimulationError(f"time step collapsed (dt = {dt:g} s) at T = {t / tscale:.4f}")

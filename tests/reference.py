@@ -21,8 +21,13 @@ def tait(rho, rho0, c0, gamma):
     return c0**2 * rho0 / gamma * ((rho / rho0) ** gamma - 1.0)
 
 
-def rates(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, vol_w, h, c0, alpha, beta, delta, g):
-    """Eqs. (2), (3), (5) with Monaghan's Pi (sound speed c0, pair density as mean of 1/rho), all pairs."""
+def rates(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, vol_w, h, c0, alpha, beta, delta, g,
+          delta_wall=None, k_hydro=0.0):
+    """Eqs. (2), (3), (5) with Monaghan's Pi (sound speed c0, pair density as mean of 1/rho), all pairs.
+
+    Diffusion: delta for fluid pairs, delta_wall (default delta) for wall pairs, psi_ij =
+    rho_j - rho_i - k_hydro (y_i - y_j) (Fourtakas et al. 2019 to first order)."""
+    delta_wall = delta if delta_wall is None else delta_wall
     n = x.size
     X = np.concatenate([x, xw]); Yy = np.concatenate([y, yw])
     U = np.concatenate([u, uw]); V = np.concatenate([v, vw])
@@ -39,8 +44,9 @@ def rates(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, vol_w, h, c0, alpha, 
         # the wall is at rest in eq. (2); its free-slip ghost velocity enters Pi only
         uc = np.where(is_wall[sel], u[i], uij); vc = np.where(is_wall[sel], v[i], vij)
         dr[i] += np.sum(rho[i] * vol[sel] * (uc * gx + vc * gy))
-        dr[i] += np.sum(2 * delta * h * c0 * (R[sel] - rho[i]) * (-(rx[sel] * gx + ry[sel] * gy))
-                        / r2[sel] * vol[sel])
+        dlt = np.where(is_wall[sel], delta_wall, delta)
+        psi = R[sel] - rho[i] - k_hydro * ry[sel]
+        dr[i] += np.sum(2 * dlt * h * c0 * psi * (-(rx[sel] * gx + ry[sel] * gy)) / r2[sel] * vol[sel])
         vr = uij * rx[sel] + vij * ry[sel]
         mu = h * vr / (r2[sel] + 0.01 * h * h)
         pi = np.where(vr < 0, (-alpha * c0 * mu + beta * mu**2) * 0.5 * (1 / rho[i] + 1 / R[sel]), 0.0)

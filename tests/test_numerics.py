@@ -54,3 +54,25 @@ def test_acoustic_dt_uses_largest_local_sound_speed():
     rhow[3] = 1.05 * rho0
     dt = integrator.time_step(zero, zero, zero, rho, rhow, h, c0, rho0, gamma, cfl)
     assert dt == pytest.approx(cfl * h / (c0 * 1.05 ** 3), rel=1e-12)
+
+
+def test_column_at_rest_keeps_bed_pressure_and_force_over_T20():
+    """A column at rest to T = 20: the bed pressure (lowest wall-array sensor) within 1 % of
+    rho0 g (H - y0) and Phi within 1 % of 1 in every unit of T, and Phi drifting by < 0.5 %.
+    The plain diffusion eq. (5) over wall pairs (Adami wall densities) drifts Phi by +1.0 %
+    (1.0073 -> 1.0175); the hydrostatically corrected form by +0.2 %."""
+    case = Case.from_dict({"geometry": {"dx": 0.015, "column_length": 0.3, "wall_distance": 0.0,
+                                        "tank_height": 0.45}, "numerics": {"t_end": 20.0},
+                           "output": {"snapshot_T": []}})
+    ds = simulate(case, progress=False)
+    ph, H = case.physics, case.geometry.column_height
+    p_hyd = ph.rho0 * ph.g * (H - float(ds.y_wall[0]))
+    T = ds["T"].values
+    pb = ds["p_wall"].isel(y_wall=0).values / p_hyd
+    phi = ds["Phi"].values
+    win = [(T >= a) & (T < a + 1) for a in range(1, 20)]
+    pb_m = np.array([np.nanmean(pb[w]) for w in win])
+    phi_m = np.array([np.nanmean(phi[w]) for w in win])
+    np.testing.assert_allclose(pb_m, 1.0, atol=0.01)
+    np.testing.assert_allclose(phi_m, 1.0, atol=0.01)
+    assert abs(phi_m[-1] - phi_m[0]) < 0.005, phi_m

@@ -112,6 +112,23 @@ properties:
         description: smoothing length h = h_factor * dx (Gaussian kernel, support 3h) (solver key physics.h_factor)
         unit: '1'
         default: 1.0
+      delta_wall_weight:
+        type: number
+        minimum: 0.0
+        maximum: 1.0
+        description: weight of the fluid-wall pairs in the diffusion eq. (5), as a fraction of delta (0
+          = walls take no part) (solver key physics.delta_wall_weight)
+        unit: '1'
+        default: 1.0
+      delta_hydrostatic:
+        type: number
+        minimum: 0.0
+        maximum: 1.0
+        description: 'hydrostatic correction of the diffusion eq. (5) (Fourtakas et al. 2019): psi_ij
+          = rho_j - rho_i - delta_hydrostatic * rho0 g (y_i - y_j) / c0^2 (0 = the plain form, 1 = corrected)
+          (solver key physics.delta_hydrostatic)'
+        unit: '1'
+        default: 1.0
       t_end:
         type: number
         maximum: 200.0
@@ -334,6 +351,31 @@ properties:
         description: 'values of case key ''delta'' to sweep: artificial mass-diffusion coefficient delta,
           eq. (5) (dimensionless; the paper''s dimensional delta equals delta * particle volume) (optional;
           default: not swept, the case value is used)'
+        unit: '1'
+      delta_hydrostatic:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          minimum: 0.0
+          maximum: 1.0
+        description: 'values of case key ''delta_hydrostatic'' to sweep: hydrostatic correction of the
+          diffusion eq. (5) (Fourtakas et al. 2019): psi_ij = rho_j - rho_i - delta_hydrostatic * rho0
+          g (y_i - y_j) / c0^2 (0 = the plain form, 1 = corrected) (optional; default: not swept, the
+          case value is used)'
+        unit: '1'
+      delta_wall_weight:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          minimum: 0.0
+          maximum: 1.0
+        description: 'values of case key ''delta_wall_weight'' to sweep: weight of the fluid-wall pairs
+          in the diffusion eq. (5), as a fraction of delta (0 = walls take no part) (optional; default:
+          not swept, the case value is used)'
         unit: '1'
       euler_every:
         type: array
@@ -730,6 +772,23 @@ properties:
             maximum: 2.0
             description: smoothing length h = h_factor * dx (Gaussian kernel, support 3h) (solver key
               physics.h_factor)
+            unit: '1'
+            default: 1.0
+          delta_wall_weight:
+            type: number
+            minimum: 0.0
+            maximum: 1.0
+            description: weight of the fluid-wall pairs in the diffusion eq. (5), as a fraction of delta
+              (0 = walls take no part) (solver key physics.delta_wall_weight)
+            unit: '1'
+            default: 1.0
+          delta_hydrostatic:
+            type: number
+            minimum: 0.0
+            maximum: 1.0
+            description: 'hydrostatic correction of the diffusion eq. (5) (Fourtakas et al. 2019): psi_ij
+              = rho_j - rho_i - delta_hydrostatic * rho0 g (y_i - y_j) / c0^2 (0 = the plain form, 1 =
+              corrected) (solver key physics.delta_hydrostatic)'
             unit: '1'
             default: 1.0
           t_end:
