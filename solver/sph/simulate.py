@@ -91,6 +91,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     h, c0 = parts.h, case.c0
     m, vol_w = parts.mass, parts.vol_w
     rho0, gam, g = ph.rho0, ph.gamma, ph.g
+    delta_w = ph.delta * ph.delta_wall_weight
+    k_hydro = ph.delta_hydrostatic * rho0 * g / (c0 * c0)  # drho_H of a pair = k_hydro (y_i - y_j)
     n_l = parts.n_layers
     top = 2.0 * case.geometry.tank_height
     skin = SKIN_FACTOR * h
@@ -178,8 +180,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     sensors.sensor_readings(xs_pt, y_pt, x, y, p, order, cs, *ga, h, p_pt, n_pt)
     equations.fluid_rates(xo, yo, u, v, rho, p, *lists.fluid_args[:2], xw, yw, uw, vw, rhow, pw,
                           *lists.fluid_args[2:], m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g,
-                          acc_x, acc_y, drho, visc)
-    integrator.time_step(acc_x, acc_y, visc, h, c0, nu.cfl)
+                          delta_w, k_hydro, acc_x, acc_y, drho, visc)
+    integrator.time_step(acc_x, acc_y, visc, rho, rhow, h, c0, rho0, gam, nu.cfl)
     integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, 1e-9, True,
                            *(np.empty(n) for _ in range(5)))
 
@@ -200,7 +202,10 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         nbr, cnt, nbrw, cntw = lists.fluid_args
         eos.pressure_field(rho, rho0, c0, gam, p)
         set_walls()
-        if nu.reinit_every and step > 0 and step % nu.reinit_every == 0:
+        reinit = bool(nu.reinit_every) and step > 0 and step % nu.reinit_every == 0
+        if reinit:
+            # eq. (6) filters rho^n only; the step that follows is an Euler step (it does not use
+            # rho^{n-1}), so both leapfrog chains restart from the filtered field
             rho_new = np.empty(n)
             integrator.shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, rho_new)
             rho, rho_old = rho_new, rho_new.copy()
@@ -213,13 +218,14 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         if done:
             break
         equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, xw, yw, uw, vw, rhow, pw, nbrw, cntw,
-                              m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, acc_x, acc_y, drho, visc)
-        dt = min(integrator.time_step(acc_x, acc_y, visc, h, c0, nu.cfl), t_stop - t)
+                              m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, delta_w, k_hydro,
+                              acc_x, acc_y, drho, visc)
+        dt = min(integrator.time_step(acc_x, acc_y, visc, rho, rhow, h, c0, rho0, gam, nu.cfl), t_stop - t)
         if not dt > 0.0:
             raise SimulationError(f"time step collapsed (dt = {dt:g} s) at T = {t / tscale:.4f}")
         x_new, y_new, u_new, v_new, rho_new = (np.empty(n) for _ in range(5))
         integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, dt,
-                               step % nu.euler_every == 0, x_new, y_new, u_new, v_new, rho_new)
+                               reinit or step % nu.euler_every == 0, x_new, y_new, u_new, v_new, rho_new)
         u_old, v_old, rho_old = u, v, rho
         x, y, u, v, rho = x_new, y_new, u_new, v_new, rho_new
         t += dt

@@ -1,0 +1,78 @@
+"""Numerics that must hold at the wall (issue 10): Shepard/Verlet consistency, the hydrostatic
+column over a long time, the acoustic time-step limit."""
+
+import numpy as np
+import pytest
+
+from solver import integrator
+from solver.config import Case
+from solver.simulate import simulate
+
+
+def _odd_even(F):
+    """(-1)^k times the second difference of a per-step series: the leapfrog's odd/even mode."""
+    e = np.zeros_like(F)
+    e[1:-1] = F[1:-1] - 0.5 * (F[:-2] + F[2:])
+    return e * (-1.0) ** np.arange(F.size)
+
+
+def test_shepard_reinit_leaves_no_odd_even_offset():
+    """Eq. (6) every 20 steps, Euler every 40: a re-init off the Euler step must not shift one
+    leapfrog chain by dt*R (the force, read at every step, then alternates about its mean for the
+    20 steps up to the next Euler step). Blocks after the re-inits at steps 20 mod 40 must carry no
+    larger odd/even offset than those after the re-inits at 0 mod 40 (before the fix: 6x larger;
+    after: 1.1x)."""
+    case = Case.from_dict({"geometry": {"dx": 0.02, "wall_distance": 0.3}, "numerics": {"t_end": 3.0},
+                           "sensors": {"sample_every": 1}, "output": {"snapshot_T": []}})
+    assert case.numerics.reinit_every == 20 and case.numerics.euler_every == 40
+    ds = simulate(case, progress=False)
+    F = ds["Phi"].values
+    e = _odd_even(F)
+    k = np.arange(e.size)
+
+    def offset(first):  # mean of |block mean of e| over blocks [first, first + 18] mod 40 with water
+        sel = (k % 40 >= first) & (k % 40 <= first + 18)  # at the wall (F > 0 throughout)
+        b = k[sel] // 40
+        return np.mean([abs(e[sel][b == j].mean()) for j in np.unique(b) if F[sel][b == j].min() > 0])
+
+    off20, off0 = offset(21), offset(1)
+    assert off20 < 2.0 * off0, (off20, off0)
+
+
+def test_acoustic_dt_uses_largest_local_sound_speed():
+    rho0, c0, gamma, h, cfl = 997.0, 24.0, 7.0, 0.003, 0.25
+    n = 50
+    zero = np.zeros(n)
+    rho = np.full(n, rho0)
+    assert integrator.time_step(zero, zero, zero, rho, np.zeros(0), h, c0, rho0, gamma, cfl) == \
+        pytest.approx(cfl * h / c0, rel=1e-12)
+    rho[7] = 1.03 * rho0  # 3 % compression: c = c0 * 1.03^3
+    dt = integrator.time_step(zero, zero, zero, rho, np.zeros(0), h, c0, rho0, gamma, cfl)
+    assert dt == pytest.approx(cfl * h / (c0 * 1.03 ** 3), rel=1e-12)
+    # a compressed wall particle counts too (its density enters the pair terms)
+    rhow = np.full(10, rho0)
+    rhow[3] = 1.05 * rho0
+    dt = integrator.time_step(zero, zero, zero, rho, rhow, h, c0, rho0, gamma, cfl)
+    assert dt == pytest.approx(cfl * h / (c0 * 1.05 ** 3), rel=1e-12)
+
+
+def test_column_at_rest_keeps_bed_pressure_and_force_over_T20():
+    """A column at rest to T = 20: the bed pressure (lowest wall-array sensor) within 1 % of
+    rho0 g (H - y0) and Phi within 1 % of 1 in every unit of T, and Phi drifting by < 0.5 %.
+    The plain diffusion eq. (5) over wall pairs (Adami wall densities) drifts Phi by +1.0 %
+    (1.0073 -> 1.0175); the hydrostatically corrected form by +0.2 %."""
+    case = Case.from_dict({"geometry": {"dx": 0.015, "column_length": 0.3, "wall_distance": 0.0,
+                                        "tank_height": 0.45}, "numerics": {"t_end": 20.0},
+                           "output": {"snapshot_T": []}})
+    ds = simulate(case, progress=False)
+    ph, H = case.physics, case.geometry.column_height
+    p_hyd = ph.rho0 * ph.g * (H - float(ds.y_wall[0]))
+    T = ds["T"].values
+    pb = ds["p_wall"].isel(y_wall=0).values / p_hyd
+    phi = ds["Phi"].values
+    win = [(T >= a) & (T < a + 1) for a in range(1, 20)]
+    pb_m = np.array([np.nanmean(pb[w]) for w in win])
+    phi_m = np.array([np.nanmean(phi[w]) for w in win])
+    np.testing.assert_allclose(pb_m, 1.0, atol=0.01)
+    np.testing.assert_allclose(phi_m, 1.0, atol=0.01)
+    assert abs(phi_m[-1] - phi_m[0]) < 0.005, phi_m
