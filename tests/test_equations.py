@@ -203,7 +203,7 @@ def test_pair_force_of_all_walls_is_the_fluids_momentum_change(state_at_wall):
     nbr, cnt, nbrw, cntw = s["lists"].fluid_args
     equations.fluid_rates(s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], nbr, cnt, s["xw"], s["yw"],
                           s["uw"], s["vw"], s["rhow"], s["pw"], nbrw, cntw, s["m"], s["P"].vol_w, s["P"].h,
-                          c.c0, 0.1, 0.05, ph.delta, ph.g, ax, ay, dr, vis)
+                          c.c0, 0.1, 0.05, ph.delta, ph.g, ph.delta, 0.0, ax, ay, dr, vis)
     everywhere = np.ones(s["xw"].size, np.bool_)
     F_all = wallforce.wall_pair_force(*_pair_force_args(s, everywhere), np.empty(n))
     momentum_x = float(np.sum(s["m"] * ax))
