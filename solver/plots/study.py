@@ -29,9 +29,21 @@ MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 
 
 def _other_dims(ds: xr.Dataset) -> list[str]:
-    """Swept case keys besides dx and wall_distance."""
+    """Swept case keys besides dx and wall_distance (an ensemble's member is not one: figures
+    show the members' median, :func:`_median_members`)."""
     dims = str(ds.attrs.get("sweep_dims", "dx wall_distance tau")).split()
-    return [d for d in dims if d not in ("dx", "wall_distance", "tau")]
+    return [d for d in dims if d not in ("dx", "wall_distance", "tau", "member")]
+
+
+def _median_members(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray | None, xr.DataArray | None]:
+    """(median, 2.5 %, 97.5 %) over the ensemble members (NaN for members not run); no member
+    dimension: (da, None, None)."""
+    if "member" not in da.dims:
+        return da, None, None
+    if da.sizes["member"] == 1:
+        return da.isel(member=0, drop=True), None, None
+    q = da.quantile([0.025, 0.5, 0.975], dim="member", skipna=True)
+    return q.sel(quantile=0.5, drop=True), q.sel(quantile=0.025, drop=True), q.sel(quantile=0.975, drop=True)
 
 
 def _combos(da: xr.DataArray, dims: Sequence[str]):
@@ -78,7 +90,8 @@ def _legend_outside(fig, ax=None, **kw):
 
 def peaks_vs_distance(study: xr.Dataset, path, *, dpi: int = 120, **_) -> Path:
     """Largest force Phi_max and first-peak force Phi_first_peak vs wall distance, one line per
-    (dx, tau) [and other swept keys]."""
+    (dx, tau) [and other swept keys]; an ensemble: the members' median, their 2.5-97.5 % range
+    shaded where more than one member ran."""
     fig = _figure(11, 4.2, dpi)
     axes = fig.subplots(1, 2, sharex=True)
     dxs = np.sort(study["dx"].values)[::-1]
@@ -87,11 +100,15 @@ def peaks_vs_distance(study: xr.Dataset, path, *, dpi: int = 120, **_) -> Path:
     styles = {t: LINESTYLES[k % len(LINESTYLES)] for k, t in enumerate(taus)}
     for ax, var, title in ((axes[0], "Phi_max", r"largest force $\Phi_{max}$"),
                            (axes[1], "Phi_first_peak", r"first force peak after impact")):
-        da = study[var]
+        da, lo, hi = _median_members(study[var])
+        runs = study[var].notnull().sum("member") if "member" in study[var].dims else None
         for label, sel in _combos(da, ["dx", "tau", *_other_dims(study)]):
             y = da.sel(sel)
             ax.plot(study["wall_distance"].values, y.values, color=colors[sel["dx"]],
                     ls=styles[sel["tau"]], marker="o", ms=3, label=label)
+            if lo is not None and int(runs.sel(sel).min()) > 1:
+                ax.fill_between(study["wall_distance"].values, lo.sel(sel).values, hi.sel(sel).values,
+                                color=colors[sel["dx"]], alpha=0.12, lw=0)
         ax.set_title(title)
         ax.set_xlabel("wall distance L [m]")
         ax.set_ylabel(PHI_LABEL)
@@ -111,6 +128,8 @@ def force_history(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) -> 
     others = _other_dims(study)
     if others:  # other swept keys: their first value
         s = s.isel({d: 0 for d in others})
+    if "member" in s.dims:  # an ensemble: member 0 (it runs at every dx)
+        s = s.isel(member=0)
     dxs = np.sort(s["dx"].values)[::-1]
     fig = _figure(4.0 * len(dxs) + 2.2, 6.5, dpi)
     axes = np.atleast_2d(fig.subplots(2, len(dxs), sharey=True, squeeze=False))
@@ -153,13 +172,14 @@ TAU_PANELS = (("Phi_max", r"largest force $\Phi_{max}$", PHI_LABEL),
 
 
 def tau_sensitivity(study: xr.Dataset, path, *, dpi: int = 120, **_) -> Path:
-    """Peaks vs the filter period tau, finest dx, one line per wall distance."""
+    """Peaks vs the filter period tau, finest dx, one line per wall distance (an ensemble: the
+    members' median)."""
     s = study.sel(dx=_finest(study))
     fig = _figure(11, 3.8, dpi)
     axes = fig.subplots(1, len(TAU_PANELS))
     taus = s["tau"].values * 1e3
     for ax, (var, title, ylabel) in zip(axes, TAU_PANELS):
-        da = s[var].isel(sensor=0) if "sensor" in s[var].dims else s[var]
+        da = _median_members(s[var].isel(sensor=0) if "sensor" in s[var].dims else s[var])[0]
         for k, (label, sel) in enumerate(_combos(da, ["wall_distance", *_other_dims(study)])):
             ax.plot(taus, da.sel(sel).transpose("tau").values, marker=MARKERS[k % len(MARKERS)], ms=4,
                     label=label)
@@ -195,7 +215,7 @@ def dx_convergence(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) ->
     axes = fig.subplots(1, len(CONV_PANELS))
     dx = s["dx"].values
     for ax, (var, title, ylabel) in zip(axes, CONV_PANELS):
-        da = s[var]
+        da = _median_members(s[var])[0]  # an ensemble: the members' median (member 0 alone where only it ran)
         extrapolations = []
         for k, (label, sel) in enumerate(_combos(da, ["wall_distance", *_other_dims(study)])):
             y = da.sel(sel).transpose("dx").values
