@@ -32,7 +32,7 @@ figures:
   pressure_map_vmax: null  # 1, null: largest value shown
 
 # Validation against Lobovsky et al. (2014): `snakemake --cores 2 validation` (not part of the
-# default target; dx = 3 mm to T = 8 takes ~10 min on 1 core). The Lobovsky case (column
+# default target; dx = 3 mm to T = 8 takes ~20 min on 1 core). The Lobovsky case (column
 # 0.6 x 0.3 m, wall at 1.01 m, t_end 8, snapshots at T = 2.48 ... 6.5) per dx; a study run with the
 # same case (here dx~0.012/wall_distance~1.01) is reused.
 validation:

@@ -58,15 +58,15 @@ class Physics:
     rho0: float = _p(997.0, "kg m-3", "reference density of water", exclusive_minimum=0.0, maximum=1.0e5)
     g: float = _p(9.81, "m s-2", "gravity acceleration |g| (acts in -y)", exclusive_minimum=0.0, maximum=100.0)
     gamma: float = _p(7.0, "1", "Tait equation-of-state exponent, eq. (4)", minimum=1.0, maximum=10.0)
-    c0_factor: float = _p(10.0, "1", "speed of sound c0 = c0_factor * sqrt(2 g H) (reference velocity of "
-                          "free fall from H)", minimum=3.0, maximum=100.0)
-    alpha: float = _p(0.02, "1", "Monaghan artificial viscosity coefficient alpha (linear term of Pi)",
+    c0_factor: float = _p(14.142, "1", "speed of sound c0 = c0_factor * sqrt(2 g H) (reference velocity of "
+                          "free fall from H); 14.142 = 20 sqrt(g H) (docs/numerics.md)", minimum=3.0, maximum=100.0)
+    alpha: float = _p(0.0106, "1", "Monaghan artificial viscosity coefficient alpha (linear term of Pi)",
                       minimum=0.0, maximum=2.0)
     beta: float = _p(0.0, "1", "Monaghan artificial viscosity coefficient beta (quadratic term of Pi)",
                      minimum=0.0, maximum=4.0)
     delta: float = _p(0.1, "1", "artificial mass-diffusion coefficient delta, eq. (5) (dimensionless; the "
                       "paper's dimensional delta equals delta * particle volume)", minimum=0.0, maximum=1.0)
-    h_factor: float = _p(1.0, "1", "smoothing length h = h_factor * dx (Gaussian kernel, support 3h)",
+    h_factor: float = _p(1.33, "1", "smoothing length h = h_factor * dx (Gaussian kernel, support 3h)",
                          minimum=0.8, maximum=2.0)
     delta_wall_weight: float = _p(1.0, "1", "weight of the fluid-wall pairs in the diffusion eq. (5), as a "
                                   "fraction of delta (0 = walls take no part)", minimum=0.0, maximum=1.0)

@@ -292,9 +292,9 @@ def default_tau(ds: xr.Dataset) -> float:
 
     * WCSPH pressure noise is acoustic; its shortest period is of order 2h/c0 (the time
       sound needs to cross the sensor support radius twice). For the default case
-      (h = 3 mm, c0 = 10 sqrt(2gH) = 24.3 m/s) that is 2.5e-4 s = 1.4e-3 in T; the
+      (h = 1.33 * 3 mm, c0 = 20 sqrt(gH) = 34.3 m/s) that is 2.3e-4 s = 1.3e-3 in T; the
       Gaussian's transfer function H(f) = exp(-(pi f tau)**2) at that period is
-      exp(-(pi * 0.01/1.4e-3)**2) ~ 1e-220, and even a 4x coarser dx leaves < 1e-13.
+      exp(-(pi * 0.01/1.3e-3)**2) ~ 1e-250, and even a 4x coarser dx leaves < 1e-13.
       The ``2 h/c0`` term keeps at least exp(-pi**2) ~ 5e-5 damping for very coarse runs.
     * The physics to keep: the -3 dB period of the filter is 3.77 tau = 0.038 T, shorter
       than the first-impact events of P2-P4 (rise over ~0.1-0.2 T in Lobovský et al.) and

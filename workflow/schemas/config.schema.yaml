@@ -79,16 +79,16 @@ properties:
         minimum: 3.0
         maximum: 100.0
         description: speed of sound c0 = c0_factor * sqrt(2 g H) (reference velocity of free fall from
-          H) (solver key physics.c0_factor)
+          H); 14.142 = 20 sqrt(g H) (docs/numerics.md) (solver key physics.c0_factor)
         unit: '1'
-        default: 10.0
+        default: 14.142
       alpha:
         type: number
         minimum: 0.0
         maximum: 2.0
         description: Monaghan artificial viscosity coefficient alpha (linear term of Pi) (solver key physics.alpha)
         unit: '1'
-        default: 0.02
+        default: 0.0106
       beta:
         type: number
         minimum: 0.0
@@ -111,7 +111,7 @@ properties:
         maximum: 2.0
         description: smoothing length h = h_factor * dx (Gaussian kernel, support 3h) (solver key physics.h_factor)
         unit: '1'
-        default: 1.0
+        default: 1.33
       delta_wall_weight:
         type: number
         minimum: 0.0
@@ -304,8 +304,8 @@ properties:
           minimum: 3.0
           maximum: 100.0
         description: 'values of case key ''c0_factor'' to sweep: speed of sound c0 = c0_factor * sqrt(2
-          g H) (reference velocity of free fall from H) (optional; default: not swept, the case value
-          is used)'
+          g H) (reference velocity of free fall from H); 14.142 = 20 sqrt(g H) (docs/numerics.md) (optional;
+          default: not swept, the case value is used)'
         unit: '1'
       cfl:
         type: array
@@ -739,9 +739,9 @@ properties:
             minimum: 3.0
             maximum: 100.0
             description: speed of sound c0 = c0_factor * sqrt(2 g H) (reference velocity of free fall
-              from H) (solver key physics.c0_factor)
+              from H); 14.142 = 20 sqrt(g H) (docs/numerics.md) (solver key physics.c0_factor)
             unit: '1'
-            default: 10.0
+            default: 14.142
           alpha:
             type: number
             minimum: 0.0
@@ -749,7 +749,7 @@ properties:
             description: Monaghan artificial viscosity coefficient alpha (linear term of Pi) (solver key
               physics.alpha)
             unit: '1'
-            default: 0.02
+            default: 0.0106
           beta:
             type: number
             minimum: 0.0
@@ -773,7 +773,7 @@ properties:
             description: smoothing length h = h_factor * dx (Gaussian kernel, support 3h) (solver key
               physics.h_factor)
             unit: '1'
-            default: 1.0
+            default: 1.33
           delta_wall_weight:
             type: number
             minimum: 0.0
