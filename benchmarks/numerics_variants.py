@@ -8,7 +8,8 @@ Each variant NAME:KEY=V,KEY=V runs ``python -m solver run`` (1 thread) and is me
 default filter (tau = 0.01 sqrt(H/g)): the residual oscillation of the filtered Phi over
 T in [3.5, 5] (standard deviation around a 0.5-T running mean) and its dominant period, the
 P1-P4 maxima and first-impact P1 peak, the impact-time differences to the experiment (P1-P3),
-the first force peak (study.run_metrics), the steps and the wall time of the time loop.
+the first force peak (study.run_metrics) and the largest force of the first impact, the steps and
+the wall time of the time loop.
 """
 
 import argparse
@@ -26,6 +27,9 @@ from solver.filters import filter_run
 TAU_T = 0.01
 WINDOW = (3.5, 5.0)
 RUNNING_MEAN = 0.5
+#: Phi_impact: max of the filtered Phi over [T_impact, T_impact + FIRST_IMPACT] (the first impact,
+#: before the run-up collapses; the 10 %-drop first peak of study.run_metrics picks noise bumps)
+FIRST_IMPACT = 0.9
 
 
 def residual(T, y, window=WINDOW, width=RUNNING_MEAN):
@@ -57,7 +61,11 @@ def measure(path) -> dict:
     out.update({f"{s}_max": float(sim["max_P"].sel(sensor=s)) for s in validation.SENSORS})
     out["P1_first"] = float(sim["first_peak_P"].sel(sensor="P1"))
     out.update({f"{s}_dT_imp": float(v["impact_T_difference"].sel(sensor=s)) for s in ("P1", "P2", "P3")})
+    T, phi = f["T"].values, f["Phi"].isel(tau=0).values
+    t_imp = float(m["T_impact"])
+    first = (T >= t_imp) & (T <= t_imp + FIRST_IMPACT)
     out.update(Phi_first=float(m["Phi_first_peak"]), T_Phi_first=float(m["T_first_peak"]),
+               Phi_impact=float(np.nanmax(np.where(first, phi, np.nan))),
                Phi_max=float(m["Phi_max"]), steps=int(run.attrs["n_steps"]),
                wall_s=float(run.attrs["wall_time_s"]))
     return out
