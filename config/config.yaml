@@ -10,7 +10,7 @@ case:
 # Cartesian product: one simulation per (dx, wall_distance[, other case keys]),
 # one filtering per (simulation, tau).
 sweep:
-  dx: [0.017, 0.012, 0.0085]                 # m   three spacings: grid convergence (GCI)
+  dx: [0.02, 0.014, 0.01]                    # m   three spacings (ratio ~1.4): grid convergence (GCI)
   wall_distance: [0.3, 0.6, 1.01, 1.5, 2.1]  # m   L/H = 1 ... 7, from the column to the downstream wall
   tau: [0.002, 0.004, 0.008]                 # s   filter period of eq. (8) (coarse dx needs the longer ones)
 
@@ -18,7 +18,7 @@ sweep:
 # finest dx only (the coarser spacings run member 0, for the grid convergence).
 ensemble:
   members: 5
-  dx: [0.0085]           # m
+  dx: [0.01]             # m
 
 # results/answer.{nc,md} and figures/answer.png
 answer:
@@ -45,9 +45,9 @@ figures:
 # Validation against Lobovsky et al. (2014): `snakemake --cores 2 validation` (not part of the
 # default target; dx = 3 mm to T = 8 takes ~20 min on 1 core). The Lobovsky case (column
 # 0.6 x 0.3 m, wall at 1.01 m, t_end 8, snapshots at T = 2.48 ... 6.5) per dx; a study run with the
-# same case (here dx~0.012/wall_distance~1.01) is reused.
+# same case (here dx~0.01/wall_distance~1.01/member~0) is reused.
 validation:
-  dx: [0.012, 0.006, 0.003]   # m, 0.003: the paper's resolution
+  dx: [0.01, 0.006, 0.003]    # m, 0.003: the paper's resolution
   tau: [0.002]                # s, every run filtered at each (one file)
   figure_tau: null            # s, tau of Figs. 2 and 4; null: the first of tau
   case: {}                    # case keys overriding `case` and the Lobovsky case

@@ -141,8 +141,8 @@ def test_dry_run_default(wf):
     assert c["filter"] == c["metrics"] == n_runs * len(cfg["tau"])
     assert c["warmup"] == 1 and c["aggregate"] == 1 and c["answer"] == 1 and c["fig_answer"] == 1
     assert c["fig_pressure_map"] == len(cfg["dx"])
-    assert "results/runs/dx~0.012/wall_distance~1.01/member~0/run.nc" in r.stdout
-    assert "results/filtered/dx~0.0085/wall_distance~1.01/member~4/tau~0.002/filtered.nc" in r.stdout
+    assert "results/runs/dx~0.014/wall_distance~1.01/member~0/run.nc" in r.stdout
+    assert "results/filtered/dx~0.01/wall_distance~1.01/member~4/tau~0.002/filtered.nc" in r.stdout
 
 
 def test_dry_run_test_config(wf):
@@ -419,12 +419,12 @@ def test_dry_run_validation_default(wf):
     r = snakemake(wf, "-n", "--cores", "2", "validation")
     assert r.returncode == 0, r.stderr + r.stdout
     c = _job_counts(r.stdout)
-    # dx 0.012 reuses the study's run at 1.01 m (same case: member 0); 0.006 and 0.003 are simulated
+    # dx 0.01 reuses the study's run at 1.01 m (same case: member 0); 0.006 and 0.003 are simulated
     assert c["simulate"] == 1 and c["validation_simulate"] == 2
     assert c["validation_filter"] == c["validation_figures"] == c["validation_table"] == 3
     assert c["validation_summary"] == c["validation_summary_figure"] == c["validation"] == 1
     assert "filter" not in c and "metrics" not in c and "aggregate" not in c
-    assert "results/runs/dx~0.012/wall_distance~1.01/member~0/run.nc" in r.stdout
+    assert "results/runs/dx~0.01/wall_distance~1.01/member~0/run.nc" in r.stdout
     assert "results/validation/runs/dx~0.003/run.nc" in r.stdout
     for name in ("fig2_sensor_pressure.png", "fig3_force.png", "fig4_wall_pressure.png", "validation.csv",
                  "snapshot_0_T2.48.png", "snapshot_4_T6.5.png"):
