@@ -14,10 +14,10 @@ import time
 import numba
 import numpy as np
 
-from solver import boundary, eos, equations, geometry
+from solver.sph import boundary, eos, equations, geometry
 from solver.config import Case
-from solver.kernel import SUPPORT
-from solver.neighbours import SKIN_FACTOR, Grid, VerletLists
+from solver.sph.kernel import SUPPORT
+from solver.sph.neighbours import SKIN_FACTOR, Grid, VerletLists
 
 numba.set_num_threads(int(sys.argv[1]) if len(sys.argv) > 1 else 1)
 skins = [float(a) for a in sys.argv[2:]] or [SKIN_FACTOR]

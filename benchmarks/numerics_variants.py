@@ -21,8 +21,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from solver import study, validation
-from solver.filters import filter_run
+from solver.post import validation
+from solver.post.metrics import run_metrics
+from solver.post.filters import filter_run
 
 TAU_T = 0.01
 WINDOW = (3.5, 5.0)
@@ -54,7 +55,7 @@ def measure(path) -> dict:
     ts = float(run.attrs["time_scale"])
     f = filter_run(run, [TAU_T * ts])
     v = validation.validate(f)
-    m = study.run_metrics(f, raw=run)
+    m = run_metrics(f, raw=run)
     std, period = residual(f["T"].values, f["Phi"].isel(tau=0).values)
     sim = v.sel(source="sim")
     out = dict(run=Path(path).stem, res_std=std, period_ms=period * ts * 1e3)

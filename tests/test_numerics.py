@@ -4,9 +4,9 @@ column over a long time, the acoustic time-step limit."""
 import numpy as np
 import pytest
 
-from solver import integrator
+from solver.sph import integrator
 from solver.config import Case
-from solver.simulate import simulate
+from solver.sph.simulate import simulate
 
 
 def _odd_even(F):
