@@ -53,6 +53,11 @@ def answer_figure(ans: xr.Dataset, path, *, dpi: int = 120) -> Path:
         for axis in (axes[2].xaxis, axes[2].yaxis):
             axis.set_major_formatter(ScalarFormatter())
             axis.set_minor_formatter(NullFormatter())
+        axes[2].set_xticks(x, [f"{v:.2g}" for v in x])  # log axes over less than a decade: label the data
+        lo, hi = axes[2].get_ylim()
+        nice = np.array([0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0])
+        axes[2].set_yticks(nice[(nice >= lo) & (nice <= hi)])
+        axes[2].set_ylim(lo, hi)
         axes[2].set_ylabel(r"first force peak $\Phi_{first}$ [1]")
         axes[2].legend(loc="upper right", fontsize=8)
     for ax in axes:
