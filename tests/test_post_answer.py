@@ -92,3 +92,12 @@ def test_answer_markdown_reports_the_numbers_of_the_dataset():
     rows = candidate_table(ans)
     assert rows[0][4] == "converges"
     assert {r[0] for r in rows} == {"Phi_first_peak", *(f"Phi_{p}_max" for p in PHASES)}
+
+
+def test_no_range_where_only_one_member_ran_at_the_finest_dx():
+    st = synthetic_study()
+    st = st.where((st["dx"] > 0.006) | (st["member"] == 0))  # members > 0 only at the coarser dx
+    ans = build_answer(st, tau=0.004)
+    assert np.isnan(ans["Phi_fallback_max_p2_5"]).all() and np.isnan(ans["Phi_fallback_max_p97_5"]).all()
+    np.testing.assert_allclose(ans["Phi_fallback_max"].values,
+                               st["Phi_fallback_max"].sel(dx=0.006, member=0, tau=0.004).values)

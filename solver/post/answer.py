@@ -51,7 +51,9 @@ def _finest_stats(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.Data
     fine = da.sel(dx=da["dx"].min())
     if "member" in fine.dims and fine.sizes["member"] > 1:
         q = fine.quantile([0.025, 0.5, 0.975], dim="member", skipna=True)
-        return q.sel(quantile=0.5, drop=True), q.sel(quantile=0.025, drop=True), q.sel(quantile=0.975, drop=True)
+        several = fine.notnull().sum("member") >= 2  # a range needs two members that ran here
+        return (q.sel(quantile=0.5, drop=True), q.sel(quantile=0.025, drop=True).where(several),
+                q.sel(quantile=0.975, drop=True).where(several))
     if "member" in fine.dims:
         fine = fine.isel(member=0, drop=True)
     return fine, xr.full_like(fine, np.nan), xr.full_like(fine, np.nan)
