@@ -116,6 +116,7 @@ def _tiny_sweep(src: Path, numba_cache: Path) -> dict:
     assert len(sweep["wall_distance"]) >= 2 and len(sweep["tau"]) >= 2, sweep
     sweep["wall_distance"] = sweep["wall_distance"][:2]
     sweep["tau"] = sweep["tau"][:2]
+    cfg["ensemble"] = {"members": 1}  # .test's ensemble runs at a dx this sweep leaves out
     cfg["numba_cache_dir"] = str(numba_cache)  # one cache for both runs (compiled once)
     return cfg
 
