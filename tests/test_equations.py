@@ -209,3 +209,23 @@ def test_pair_force_of_all_walls_is_the_fluids_momentum_change(state_at_wall):
     momentum_x = float(np.sum(s["m"] * ax))
     assert momentum_x == pytest.approx(-F_all, rel=1e-9, abs=1e-9 * np.sum(s["m"] * np.abs(ax)))
     assert abs(F_all) > 1e-6 * np.sum(s["m"] * np.abs(ax))  # the state is not in equilibrium
+
+
+def test_pair_force_of_one_particle_pair_is_the_analytic_pressure_term():
+    """One fluid particle at rest at distance d in front of one wall particle (x_wall = 0): the
+    pressure term of eq. (3) alone, F = m_i m_j (p_i/rho_i^2 + p_j/rho_j^2) * 2 d/h^2 W(d) > 0."""
+    from solver.sph import wallforce
+
+    h, d, rho, p_i, p_j, vol_w, m_i = 0.01, 0.006, 1000.0, 2000.0, 1500.0, 1e-4, 0.1
+    x, y = np.array([-d]), np.array([0.0])
+    xw, yw = np.array([0.0]), np.array([0.0])
+    zero = np.zeros(1)
+    args = (x, y, zero, zero, np.array([rho]), np.array([p_i]), np.array([m_i]), xw, yw, zero, zero,
+            np.array([rho]), np.array([p_j]), np.zeros((1, 1), np.int32), np.ones(1, np.int32),
+            np.ones(1, np.bool_), vol_w, h, 30.0, 0.1, 0.0)
+    w = np.exp(-(d / h) ** 2) / (np.pi * h * h)
+    expected = m_i * rho * vol_w * (p_i / rho**2 + p_j / rho**2) * 2 * d / h**2 * w
+    for fn in (wallforce.wall_pair_force, wallforce.wall_pair_force.py_func):
+        assert fn(*args, np.empty(1)) == pytest.approx(expected, rel=1e-6)
+    args_off = args[:15] + (np.zeros(1, np.bool_),) + args[16:]
+    assert wallforce.wall_pair_force(*args_off, np.empty(1)) == 0.0  # not the downstream wall
