@@ -1,6 +1,8 @@
-"""The one shared option set for every jitted kernel."""
+"""The one shared option set for every jitted kernel, and the one LLVM helper they share."""
 
-from numba import njit, prange  # noqa: F401  (re-exported for the kernel modules)
+from llvmlite import ir
+from numba import njit, prange, types  # noqa: F401  (njit, prange re-exported for the kernel modules)
+from numba.extending import intrinsic, overload
 
 #: options for serial kernels. fastmath only where results stay deterministic and IEEE-close:
 #: FMA contraction, reciprocal for division, no signed zeros (no reassociation, no NaN/inf
@@ -8,3 +10,37 @@ from numba import njit, prange  # noqa: F401  (re-exported for the kernel module
 JIT = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract", "arcp", "nsz"})
 #: options for prange kernels (gather over neighbours j, write only index i)
 JIT_PARALLEL = dict(JIT, parallel=True)
+#: options for the pair-loop kernels (prange over i; the loop over the neighbours j of one i is
+#: SIMD-vectorised): ``reassoc`` lets LLVM keep 4 partial sums of each per-particle sum (a fixed
+#: order set by the list length, so results stay deterministic and independent of the thread
+#: count, but not bit-equal to a sequential sum); still no NaN/inf assumptions outside :func:`fmax`
+JIT_PAIRS = dict(JIT_PARALLEL, fastmath={"contract", "arcp", "nsz", "reassoc"})
+
+
+@intrinsic
+def _maxnum(typingctx, a, b):
+    """``llvm.maxnum.f64`` with the no-NaN flag (the compiled form of :func:`fmax`)."""
+    sig = types.float64(types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.DoubleType(), [ir.DoubleType(), ir.DoubleType()])
+        fn = builder.module.declare_intrinsic("llvm.maxnum", [ir.DoubleType()], fnty)
+        return builder.call(fn, args, fastmath=("nnan", "nsz"))
+
+    return sig, codegen
+
+
+def fmax(a, b):
+    """max(a, b) of two floats; compiled, ``llvm.maxnum`` (no-NaN form): a max reduction that
+    LLVM vectorises (numba's ``max`` is a compare-and-branch that blocks SIMD). For NaN-free
+    operands only (the kernels use it on |mu| >= 0; a NaN state is caught by the time loop's
+    checks). In Python (``.py_func``) it is the builtin max."""
+    return max(a, b)
+
+
+@overload(fmax, jit_options=dict(fastmath=True))
+def _fmax_impl(a, b):
+    def impl(a, b):
+        return _maxnum(float(a), float(b))
+
+    return impl

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ._numba import JIT, JIT_PARALLEL, njit, prange
+from ._numba import JIT, JIT_PAIRS, fmax, njit, prange
 from .kernel import SUPPORT, w_and_grad
 
 #: eta^2 = ETA2_FACTOR * h^2 regularises 1/r^2 in Pi and the time-step limit
@@ -25,42 +25,46 @@ def continuity_ij(rho_i, vol_j, uij, vij, gx, gy):
 
 
 @njit(**JIT)
-def diffusion_ij(rho_i, rho_j, drho_h, vol_j, w_ij, delta, h, c0):
+def diffusion_ij(rho_i, m_j, drho_h, vol_j, w_ij, delta, h, c0):
     """Term of eq. (5): 2 delta h c0 psi_ij (x_j - x_i).nabla_i W_ij / |x_ij|^2 * m_j/rho_j.
 
     psi_ij = (rho_j - rho_i) - drho_h with drho_h = rho^H_j - rho^H_i the hydrostatic density
     difference of the pair (Fourtakas et al. 2019, Comput. Fluids 190, 346; drho_h = 0 gives the
     plain Molteni & Colagrossi 2009 form of the paper). For the Gaussian of eq. (1),
-    (x_j - x_i).nabla_i W_ij / |x_ij|^2 = 2 W_ij / h^2 exactly, so the term needs no division.
+    (x_j - x_i).nabla_i W_ij / |x_ij|^2 = 2 W_ij / h^2 exactly, so the term needs no division;
+    psi_ij vol_j is written m_j - (rho_i + drho_h) vol_j (vol_j = m_j/rho_j: no rho_j per pair).
     ``delta`` is dimensionless; the paper's dimensional delta [m2] is delta * m_j/rho_j.
     Units kg m-3 s-1.
     """
-    return 4.0 * delta * c0 / h * (rho_j - rho_i - drho_h) * w_ij * vol_j
+    return 4.0 * delta * c0 / h * (m_j - (rho_i + drho_h) * vol_j) * w_ij
 
 
 @njit(**JIT)
-def artificial_viscosity_ij(mu_ij, inv_rho_i, inv_rho_j, c0, alpha, beta):
-    """Monaghan artificial viscosity Pi_ij [m5 kg-1 s-2] (Monaghan & Gingold 1983), used in eq. (3).
+def artificial_viscosity_ij(mu_ij, m_j, inv_rho_i, vol_j, c0, alpha, beta):
+    """m_j times the Monaghan artificial viscosity Pi_ij [m5 kg-1 s-2] (Monaghan & Gingold 1983)
+    of eq. (3), in kg m3 kg-1 s-2 per unit depth = m_j Pi_ij.
 
     Pi = (-alpha c0 mu + beta mu^2) / rho_ij with mu = min(h v_ij.x_ij / (r^2 + eta^2), 0), so
     Pi = 0 for receding pairs (branch-free). The pair density enters as the mean of 1/rho
-    (= 1/rho_ij to second order in the ~1 % density variation, and no division per pair); the
-    pair-mean sound speed is c0 (|rho/rho0 - 1| ~ 1 % changes c by ~ 3 %).
+    (= 1/rho_ij to second order in the ~1 % density variation, and no division per pair):
+    m_j / rho_ij = (m_j / rho_i + vol_j) / 2. The pair-mean sound speed is c0
+    (|rho/rho0 - 1| ~ 1 % changes c by ~ 3 %).
     """
-    return (-alpha * c0 * mu_ij + beta * mu_ij * mu_ij) * 0.5 * (inv_rho_i + inv_rho_j)
+    return (-alpha * c0 * mu_ij + beta * mu_ij * mu_ij) * 0.5 * (m_j * inv_rho_i + vol_j)
 
 
 @njit(**JIT)
-def momentum_ij(m_j, prho2_i, prho2_j, pi_ij, gx, gy):
+def momentum_ij(mprho2_j, m_j, prho2_i, mpi_ij, gx, gy):
     """Term of eq. (3): -m_j (p_j/rho_j^2 + p_i/rho_i^2 + Pi_ij) nabla_i W_ij  [m s-2].
 
-    prho2 = p / rho^2 [m5 kg-1 s-2] is precomputed per particle.
+    prho2 = p / rho^2 [m5 kg-1 s-2] and mprho2_j = m_j p_j / rho_j^2 are precomputed per
+    particle, mpi_ij = m_j Pi_ij comes from :func:`artificial_viscosity_ij`.
     """
-    f = -m_j * (prho2_j + prho2_i + pi_ij)
+    f = -(mprho2_j + m_j * prho2_i + mpi_ij)
     return f * gx, f * gy
 
 
-@njit(**JIT_PARALLEL)
+@njit(**JIT_PAIRS)
 def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
                 xw, yw, uw, vw, rhow, pw, nbrw, cntw,
                 m, vol_w, h, c0, alpha, beta, delta, g, delta_wall, k_hydro,
@@ -84,18 +88,18 @@ def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
     eta2 = ETA2_FACTOR * h * h
     n = x.shape[0]
     nw = xw.shape[0]
-    vol = np.empty(n)
-    inv_rho = np.empty(n)
-    prho2 = np.empty(n)
-    inv_rhow = np.empty(nw)
-    prho2w = np.empty(nw)
+    # per-particle factors (7 gathered values per fluid pair: x, y, u, v, vol, m, m p/rho^2)
+    # (wall particles: m = rhow vol_w, vol = vol_w)
+    inv_rho, vol, prho2, mprho2 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    mw, mprho2w = np.empty(nw), np.empty(nw)
     for i in prange(n):
         inv_rho[i] = 1.0 / rho[i]
         vol[i] = m[i] * inv_rho[i]
         prho2[i] = p[i] * inv_rho[i] * inv_rho[i]
-    for i in prange(nw):
-        inv_rhow[i] = 1.0 / rhow[i]
-        prho2w[i] = pw[i] * inv_rhow[i] * inv_rhow[i]
+        mprho2[i] = m[i] * prho2[i]
+    for k in prange(nw):
+        mw[k] = rhow[k] * vol_w
+        mprho2w[k] = vol_w * pw[k] / rhow[k]
     for i in prange(n):
         xi = x[i]
         yi = y[i]
@@ -108,24 +112,25 @@ def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
         ay = 0.0
         dr = 0.0
         vmax = 0.0
+        # branch-free (SIMD) loops: a candidate outside the support gets w = 0, so every term of
+        # the pair is exactly 0 and |mu| is masked out of the max
         for k in range(cnt[i]):
             j = nbr[i, k]
             rx = xi - x[j]
             ryy = yi - y[j]
             r2 = rx * rx + ryy * ryy
-            if r2 >= supp2:
-                continue
-            w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2)
-            rhoj = rho[j]
+            inside = r2 < supp2
+            w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2, inside)
             volj = vol[j]
+            mj = m[j]
             uij = ui - u[j]
             vij = vi - v[j]
             dr += continuity_ij(rhoi, volj, uij, vij, gx, gy)
-            dr += diffusion_ij(rhoi, rhoj, k_hydro * ryy, volj, w, delta, h, c0)
+            dr += diffusion_ij(rhoi, mj, k_hydro * ryy, volj, w, delta, h, c0)
             mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
-            vmax = max(vmax, abs(mu))
-            pij = artificial_viscosity_ij(min(mu, 0.0), inv_rhoi, inv_rho[j], c0, alpha, beta)
-            fx, fy = momentum_ij(m[j], pri, prho2[j], pij, gx, gy)
+            vmax = fmax(vmax, abs(mu) if inside else 0.0)
+            mpij = artificial_viscosity_ij(min(mu, 0.0), mj, inv_rhoi, volj, c0, alpha, beta)
+            fx, fy = momentum_ij(mprho2[j], mj, pri, mpij, gx, gy)
             ax += fx
             ay += fy
         for k in range(cntw[i]):
@@ -133,18 +138,17 @@ def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
             rx = xi - xw[j]
             ryy = yi - yw[j]
             r2 = rx * rx + ryy * ryy
-            if r2 >= supp2:
-                continue
-            w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2)
-            rhoj = rhow[j]
+            inside = r2 < supp2
+            w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2, inside)
+            mj = mw[j]
             dr += continuity_ij(rhoi, vol_w, ui, vi, gx, gy)  # the wall is at rest
-            dr += diffusion_ij(rhoi, rhoj, k_hydro * ryy, vol_w, w, delta_wall, h, c0)
+            dr += diffusion_ij(rhoi, mj, k_hydro * ryy, vol_w, w, delta_wall, h, c0)
             uij = ui - uw[j]
             vij = vi - vw[j]
             mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
-            vmax = max(vmax, abs(mu))
-            pij = artificial_viscosity_ij(min(mu, 0.0), inv_rhoi, inv_rhow[j], c0, alpha, beta)
-            fx, fy = momentum_ij(rhoj * vol_w, pri, prho2w[j], pij, gx, gy)
+            vmax = fmax(vmax, abs(mu) if inside else 0.0)
+            mpij = artificial_viscosity_ij(min(mu, 0.0), mj, inv_rhoi, vol_w, c0, alpha, beta)
+            fx, fy = momentum_ij(mprho2w[j], mj, pri, mpij, gx, gy)
             ax += fx
             ay += fy
         acc_x[i] = ax

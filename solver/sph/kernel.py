@@ -70,12 +70,13 @@ def grad_w_gauss(rx, ry, h):
 
 
 @njit(**JIT)
-def w_and_grad(rx, ry, r2, wnorm, inv_h2):
-    """W_ij [m-2] of eq. (1) and nabla_i W_ij [m-3] for (rx, ry) = x_i - x_j inside the support.
+def w_and_grad(rx, ry, r2, wnorm, inv_h2, inside=True):
+    """W_ij [m-2] of eq. (1) and nabla_i W_ij [m-3] for (rx, ry) = x_i - x_j.
 
     ``wnorm`` = 1/(pi h^2), ``inv_h2`` = 1/h^2 (hoisted by the caller); the hot-loop form of
-    :func:`w_gauss_r2` and :func:`grad_w_gauss` (the caller has checked r2 < (3h)^2).
+    :func:`w_gauss_r2` and :func:`grad_w_gauss`. ``inside`` = r2 < (3h)^2 (the caller's test):
+    outside, W and its gradient are exactly 0 (a select, no branch, so pair loops vectorise).
     """
-    w = wnorm * exp_neg(r2 * inv_h2)
+    w = wnorm * exp_neg(r2 * inv_h2) if inside else 0.0
     fac = -2.0 * inv_h2 * w
     return w, fac * rx, fac * ry

@@ -49,10 +49,10 @@ def wall_pair_force(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, nbrw, cntw,
             if r2 >= supp2:
                 continue
             _, gx, gy = w_and_grad(rx, ry, r2, wnorm, inv_h2)
-            inv_rhoj = 1.0 / rhow[j]
+            mj = rhow[j] * vol_w
             mu = h * ((u[i] - uw[j]) * rx + (v[i] - vw[j]) * ry) / (r2 + eta2)
-            pij = artificial_viscosity_ij(min(mu, 0.0), inv_rhoi, inv_rhoj, c0, alpha, beta)
-            ax, _ = momentum_ij(rhow[j] * vol_w, pri, pw[j] * inv_rhoj * inv_rhoj, pij, gx, gy)
+            mpij = artificial_viscosity_ij(min(mu, 0.0), mj, inv_rhoi, vol_w, c0, alpha, beta)
+            ax, _ = momentum_ij(mj * pw[j] / (rhow[j] * rhow[j]), mj, pri, mpij, gx, gy)
             fx += ax
         fx_i[i] = -m[i] * fx
     total = 0.0
