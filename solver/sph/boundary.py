@@ -13,12 +13,12 @@ formulation without the tangential no-slip mirroring (v_w = 2 v_wall - v~_f). Co
 have t_w = 0 (v_w = 0). Enough layers cover the 3h support.
 """
 
-from ._numba import JIT_PARALLEL, njit, prange
+from ._numba import JIT_PAIRS, njit, prange
 from .eos import tait_density
 from .kernel import SUPPORT, exp_neg
 
 
-@njit(**JIT_PARALLEL)
+@njit(**JIT_PAIRS)
 def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, nbr, cnt, h, g, rho0, c0, gamma,
                uw, vw, rhow, pw):
     """Fill uw, vw [m s-1], rhow [kg m-3], pw [Pa] of every wall particle from its fluid
@@ -38,9 +38,7 @@ def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, nbr, cnt, h, g, rho0, c0, g
             dxx = xi - x[j]
             dyy = yi - y[j]
             r2 = dxx * dxx + dyy * dyy
-            if r2 >= supp2:
-                continue
-            w = exp_neg(r2 * inv_h2)
+            w = exp_neg(r2 * inv_h2) if r2 < supp2 else 0.0  # branch-free (SIMD)
             sw += w
             sp += p[j] * w
             sry += rho[j] * dyy * w

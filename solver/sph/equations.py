@@ -16,6 +16,12 @@ from .kernel import SUPPORT, w_and_grad
 
 #: eta^2 = ETA2_FACTOR * h^2 regularises 1/r^2 in Pi and the time-step limit
 ETA2_FACTOR = 0.01
+#: particles per scheduling chunk for the pair loops (``numba.parallel_chunksize``, set by the
+#: caller: set in jitted code it would stop the caching). The list lengths vary (free surface,
+#: walls), chunks taken in turn balance the threads; each i is computed alone, so the result does
+#: not depend on it. Measured at dx = 3 mm: 1 -> 2 threads 1.93x with 64, 1.68x with the default
+#: even split (benchmarks/micro_rates.py)
+PAIR_CHUNK = 64
 
 
 @njit(**JIT)

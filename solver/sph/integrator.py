@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ._numba import JIT, JIT_PARALLEL, njit, prange
+from ._numba import JIT, JIT_PAIRS, JIT_PARALLEL, njit, prange
 from .kernel import SUPPORT, exp_neg
 
 
@@ -62,7 +62,7 @@ def time_step(acc_x, acc_y, visc_rate, rho, rhow, h, c0, rho0, gamma, cfl):
     return cfl * min(dt_f, dt_cv)
 
 
-@njit(**JIT_PARALLEL)
+@njit(**JIT_PAIRS)
 def shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, rho_out):
     """Density re-initialisation, eq. (6): rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij [kg m-3].
 
@@ -72,27 +72,30 @@ def shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, 
     """
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)
-    for i in prange(x.shape[0]):
+    n = x.shape[0]
+    vol = np.empty(n)
+    for i in prange(n):
+        vol[i] = m[i] / rho[i]
+    for i in prange(n):
         xi = x[i]
         yi = y[i]
         num = m[i]
-        den = m[i] / rho[i]
+        den = vol[i]
+        # branch-free (SIMD) loops: w = 0 outside the support
         for k in range(cnt[i]):
             j = nbr[i, k]
             rx = xi - x[j]
             ryy = yi - y[j]
             r2 = rx * rx + ryy * ryy
-            if r2 < supp2:
-                w = exp_neg(r2 * inv_h2)
-                num += m[j] * w
-                den += m[j] / rho[j] * w
+            w = exp_neg(r2 * inv_h2) if r2 < supp2 else 0.0
+            num += m[j] * w
+            den += vol[j] * w
         for k in range(cntw[i]):
             j = nbrw[i, k]
             rx = xi - xw[j]
             ryy = yi - yw[j]
             r2 = rx * rx + ryy * ryy
-            if r2 < supp2:
-                w = exp_neg(r2 * inv_h2)
-                num += rhow[j] * vol_w * w
-                den += vol_w * w
+            w = exp_neg(r2 * inv_h2) if r2 < supp2 else 0.0
+            num += rhow[j] * vol_w * w
+            den += vol_w * w
         rho_out[i] = num / den

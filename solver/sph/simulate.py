@@ -15,6 +15,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 import xarray as xr
 
@@ -217,9 +218,10 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             vmax2 = max(vmax2, float(np.max(u * u + v * v)))
         if done:
             break
-        equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, xw, yw, uw, vw, rhow, pw, nbrw, cntw,
-                              m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, delta_w, k_hydro,
-                              acc_x, acc_y, drho, visc)
+        with numba.parallel_chunksize(equations.PAIR_CHUNK):
+            equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, xw, yw, uw, vw, rhow, pw, nbrw, cntw,
+                                  m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, delta_w, k_hydro,
+                                  acc_x, acc_y, drho, visc)
         dt = min(integrator.time_step(acc_x, acc_y, visc, rho, rhow, h, c0, rho0, gam, nu.cfl), t_stop - t)
         if not dt > 0.0:
             raise SimulationError(f"time step collapsed (dt = {dt:g} s) at T = {t / tscale:.4f}")
