@@ -1,5 +1,6 @@
 """Physics of whole runs: hydrostatic tank (pressure, sensors, force, energy), dam-break front, determinism."""
 
+import numba
 import numpy as np
 import pytest
 
@@ -125,6 +126,25 @@ def test_same_case_same_threads_is_bit_identical():
     a = simulate(case, progress=False)
     b = simulate(case, progress=False)
     for name in ("p_sensor", "p_wall", "force", "front_x", "x_snap", "p_snap", "time"):
+        np.testing.assert_array_equal(a[name].values, b[name].values)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 threads")
+def test_same_case_one_or_two_threads_is_bit_identical():
+    """Every kernel computes particle i alone (its sums in an order set by its own list, whatever
+    thread runs it; maxima are order-free; the pair force is summed serially), so the thread
+    count does not change the output."""
+    case = Case.from_dict({"geometry": {"dx": 0.02, "wall_distance": 0.3}, "numerics": {"t_end": 1.0},
+                           "output": {"snapshot_T": [1.0]}})
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        a = simulate(case, progress=False)
+        numba.set_num_threads(2)
+        b = simulate(case, progress=False)
+    finally:
+        numba.set_num_threads(before)
+    for name in ("p_sensor", "p_wall", "force", "force_pair", "front_x", "x_snap", "p_snap", "time"):
         np.testing.assert_array_equal(a[name].values, b[name].values)
 
 

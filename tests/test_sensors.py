@@ -97,3 +97,30 @@ def test_front_ignores_droplets_and_column_height():
     y = np.r_[y, 0.005, 0.005]
     assert sensors.surge_front(x, y, dx, h) == pytest.approx(0.5)
     assert sensors.column_height(x, y, dx, h) == pytest.approx(0.2)
+
+
+def test_readings_over_the_last_rebuilds_sort_equal_a_fresh_sort():
+    """The time loop reads the sensors over the cell sort of the last Verlet-list rebuild (cells
+    of 3h + skin): after every particle moved up to skin/2 since, the same particles count and
+    the readings equal those over a fresh sort (to round-off: the summation order differs)."""
+    from solver.sph.neighbours import SKIN_FACTOR
+
+    dx, h = 0.01, 0.0133
+    skin = SKIN_FACTOR * h
+    rng = np.random.default_rng(3)
+    x, y = lattice(dx, 60, 40)
+    grid = Grid(-0.1, -0.1, 2.0, 2.0, SUPPORT * h + skin)
+    o, cs, _ = grid.sort(x, y)
+    x, y = x[o], y[o]  # the solver's arrays are in cell order of the rebuild
+    ang = rng.uniform(0, 2 * np.pi, x.size)
+    step = 0.4999 * skin * rng.uniform(0, 1, x.size)
+    x, y = x + step * np.cos(ang), y + step * np.sin(ang)
+    p = 1000.0 + 3000.0 * np.sin(7 * x) * np.cos(5 * y)
+    xs = np.r_[np.full(30, 0.6 - 0.004), np.linspace(0.05, 0.55, 10)]
+    ys = np.r_[np.linspace(0.0, 0.45, 30), np.full(10, 0.2)]
+    stale_p, stale_n = np.empty(xs.size), np.empty(xs.size, np.int64)
+    sensors.sensor_readings(xs, ys, x, y, p, np.arange(x.size), cs, *grid.args, h, stale_p, stale_n)
+    fresh_p, fresh_n = read(xs, ys, x, y, p, h)
+    np.testing.assert_array_equal(stale_n, fresh_n)
+    assert stale_n.min() == 0 and stale_n.max() > 40  # above the free surface and inside
+    np.testing.assert_allclose(stale_p, fresh_p, rtol=1e-12, equal_nan=True)

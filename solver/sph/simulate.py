@@ -3,8 +3,8 @@
 One step n -> n+1: when a fluid particle has moved more than skin/2 since the last rebuild, sort
 the fluid by cell and rebuild the Verlet lists (:mod:`solver.neighbours`); pressure by eq. (4),
 wall state (Adami extrapolation), every ``reinit_every`` steps the Shepard re-initialisation
-eq. (6), every ``sample_every`` steps the sensor readings eq. (7) (over a cell sort of the
-current positions), the force eq. (9) and the kinematics, then the rates eqs. (2), (3), (5),
+eq. (6), every ``sample_every`` steps the sensor readings eq. (7) (over the cell sort of the
+last rebuild), the force eq. (9) and the kinematics, then the rates eqs. (2), (3), (5),
 the time step and the Verlet update.
 """
 
@@ -133,19 +133,18 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     report = progress if isinstance(progress, Progress) else (
         Progress(nu.t_end, n + nw) if progress else None)
 
-    order_s, cs_s = np.empty(n, np.int64), np.zeros(grid.ncx * grid.ncy + 1, np.int64)
+    ident = np.arange(n)  # the arrays are in cell order of the last rebuild
 
     def set_walls():
         boundary.wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
                             gam, uw, vw, rhow, pw)
 
     def sample(t):
-        # a cell sort of the current positions (no permutation) for the sensors, eq. (7)
-        _, _, outside = grid.sort(x, y, order_s, cs_s)
-        if outside:
-            raise SimulationError(_escape_message(x, y, grid, parts, case, t / tscale))
-        sensors.sensor_readings(xs_pt, y_pt, x, y, p, order_s, cs_s, *ga, h, p_pt, n_pt)
-        sensors.sensor_readings(xs_arr, y_arr, x, y, p, order_s, cs_s, *ga, h, p_arr, n_arr)
+        # sensors, eq. (7), over the cell sort of the last list rebuild: since then no particle
+        # moved more than skin/2, so every particle now within 3h of a sensor lies in the 3 x 3
+        # cells (of size 3h + skin) around it
+        sensors.sensor_readings(xs_pt, y_pt, x, y, p, ident, cs, *ga, h, p_pt, n_pt)
+        sensors.sensor_readings(xs_arr, y_arr, x, y, p, ident, cs, *ga, h, p_arr, n_arr)
         series.time.append(t)
         series.p_sensor.append(sensors.apply_threshold(p_pt, n_pt, nmax_pt, so.sensor_min_fraction))
         series.n_sensor.append(n_pt.copy())
