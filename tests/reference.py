@@ -55,6 +55,19 @@ def rates(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, vol_w, h, c0, alpha, 
     return ax, ay, dr
 
 
+def visc_rate(x, y, u, v, xw, yw, uw, vw, h):
+    """max_j |h v_ij.x_ij / (r^2 + 0.01 h^2)| over the fluid and wall neighbours in the support."""
+    X = np.concatenate([x, xw]); Yy = np.concatenate([y, yw])
+    U = np.concatenate([u, uw]); V = np.concatenate([v, vw])
+    out = np.zeros(x.size)
+    for i in range(x.size):
+        rx = x[i] - X; ry = y[i] - Yy; r2 = rx**2 + ry**2
+        sel = (r2 > 0) & (r2 < (SUPPORT * h) ** 2)
+        mu = h * ((u[i] - U[sel]) * rx[sel] + (v[i] - V[sel]) * ry[sel]) / (r2[sel] + 0.01 * h * h)
+        out[i] = np.abs(mu).max(initial=0.0)
+    return out
+
+
 def shepard(x, y, rho, m, xw, yw, rhow, vol_w, h):
     """Eq. (6) over fluid and wall neighbours."""
     X = np.concatenate([x, xw]); Yy = np.concatenate([y, yw])

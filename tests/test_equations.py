@@ -64,6 +64,23 @@ def test_eos_round_trip():
     assert eos.tait_pressure(rho0, rho0, c0, gamma) == 0.0
 
 
+def test_pressure_field_integer_gamma_by_products_and_pow_otherwise():
+    """pressure_field: gamma = 7 by repeated products within a few ulp of pow (eq. 4); a
+    non-integer gamma takes pow, exactly as tait_pressure."""
+    rho0, c0 = 997.0, 34.3
+    rho = np.linspace(900.0, 1100.0, 2001)
+    for gamma in (7.0, 1.0, 2.0):
+        p = np.empty_like(rho)
+        eos.pressure_field(rho, rho0, c0, gamma, p)
+        exact = np.array([eos.tait_pressure(r, rho0, c0, gamma) for r in rho])
+        # relative to the scale of the (rho/rho0)^gamma term, not to p (p -> 0 at rho0)
+        scale = c0 * c0 * rho0 / gamma * (rho / rho0) ** gamma
+        assert np.max(np.abs(p - exact) / scale) < 8 * np.finfo(float).eps
+    p = np.empty_like(rho)
+    eos.pressure_field(rho, rho0, c0, 7.5, p)
+    np.testing.assert_array_equal(p, [eos.tait_pressure(r, rho0, c0, 7.5) for r in rho])
+
+
 def test_wall_state_matches_reference(state):
     s, c, ph = state, state["case"], state["case"].physics
     uw, vw, rhow, pw = ref.wall_state(s["xw"], s["yw"], s["txw"], s["tyw"], s["x"], s["y"], s["u"], s["v"],
@@ -91,6 +108,10 @@ def test_fluid_rates_match_reference(state):
     np.testing.assert_allclose(ax, rax, atol=1e-10 * scale_a)
     np.testing.assert_allclose(ay, ray, atol=1e-10 * scale_a)
     np.testing.assert_allclose(dr, rdr, atol=1e-10 * np.abs(rdr).max())
+    # the viscous time-step rate: a SIMD max (llvm.maxnum) over the pairs inside the support only
+    rvis = ref.visc_rate(s["x"], s["y"], s["u"], s["v"], s["xw"], s["yw"], s["uw"], s["vw"], s["P"].h)
+    np.testing.assert_allclose(vis, rvis, rtol=1e-12)
+    assert np.all(rvis > 0)
     # the same through the pure-Python function
     pax, pay, pdr, pvis = (np.empty(n) for _ in range(4))
     equations.fluid_rates.py_func(*args, pax, pay, pdr, pvis)
