@@ -66,19 +66,20 @@ def test_eos_round_trip():
 
 def test_pressure_field_integer_gamma_by_products_and_pow_otherwise():
     """pressure_field: gamma = 7 by repeated products within a few ulp of pow (eq. 4); a
-    non-integer gamma takes pow, exactly as tait_pressure."""
+    non-integer gamma takes pow, as tait_pressure (there the ratio's ulp alone differs).
+
+    Error budget of (rho/rho0)^gamma against pow, in ulp of the result: the ratio rho/rho0 may be
+    1 ulp off (``arcp``: a multiplication by a hoisted 1/rho0), amplified gamma times; gamma - 1
+    products of 0.5 ulp each; pow's own 1 ulp: 7 + 3 + 1 = 11 for gamma = 7, below 16."""
     rho0, c0 = 997.0, 34.3
     rho = np.linspace(900.0, 1100.0, 2001)
-    for gamma in (7.0, 1.0, 2.0):
+    for gamma in (7.0, 1.0, 2.0, 7.5):
         p = np.empty_like(rho)
         eos.pressure_field(rho, rho0, c0, gamma, p)
         exact = np.array([eos.tait_pressure(r, rho0, c0, gamma) for r in rho])
         # relative to the scale of the (rho/rho0)^gamma term, not to p (p -> 0 at rho0)
         scale = c0 * c0 * rho0 / gamma * (rho / rho0) ** gamma
-        assert np.max(np.abs(p - exact) / scale) < 8 * np.finfo(float).eps
-    p = np.empty_like(rho)
-    eos.pressure_field(rho, rho0, c0, 7.5, p)
-    np.testing.assert_array_equal(p, [eos.tait_pressure(r, rho0, c0, 7.5) for r in rho])
+        assert np.max(np.abs(p - exact) / scale) < 16 * np.finfo(float).eps
 
 
 def test_wall_state_matches_reference(state):

@@ -166,3 +166,41 @@ def test_initial_jitter_is_reproducible_distinct_and_bounded():
     assert np.abs(a.y - lattice.y).max() <= 0.1 * a.dx + 1e-15
     assert np.abs(a.x - lattice.x).max() > 0.05 * a.dx  # really jittered
     np.testing.assert_array_equal(a.xw, lattice.xw)  # the walls stay where they are
+
+
+def test_simd_sums_move_the_12mm_default_run_only_at_round_off(monkeypatch):
+    """The pair loops keep SIMD partial sums (``JIT_PAIRS``: fastmath ``reassoc``), so a run is
+    not bit-equal to one with sequential sums (nor to the runs before issue 12). The documented
+    bound (README "Speed"): the default case at dx = 12 mm to T = 8 with the same kernels
+    recompiled without reassociation (sequential sums) takes the same number of steps (sample times equal to 1e-6), has the same valid
+    sensor readings, P and Phi agree to 1e-9 up to T = 2.5 (impact and run-up) and to 1e-3 over
+    the whole run, and every scalar metric to 1e-3 relative (measured: 8e-13, 4e-5, 0)."""
+    from numba import njit
+
+    from solver.post.metrics import run_metrics
+    from solver.sph import boundary, equations, integrator
+    from solver.sph._numba import JIT_PARALLEL
+
+    case = Case.from_dict({"geometry": {"dx": 0.012}})
+    simd = simulate(case, progress=False)
+    sequential = dict(JIT_PARALLEL, cache=False)
+    for module, name in ((equations, "fluid_rates"), (boundary, "wall_state"), (integrator, "shepard_density")):
+        monkeypatch.setattr(module, name, njit(**sequential)(getattr(module, name).py_func))
+    seq = simulate(case, progress=False)
+    assert simd.attrs["n_steps"] == seq.attrs["n_steps"]
+    T = simd["T"].values
+    np.testing.assert_allclose(seq["T"].values, T, rtol=1e-6)  # dt follows the accelerations
+    for name in ("P", "Phi", "Phi_pair"):
+        a, b = simd[name].values, seq[name].values
+        np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
+        d = np.abs(np.nan_to_num(a) - np.nan_to_num(b))
+        d = d.reshape(-1, T.size).max(axis=0)
+        assert d[T < 2.5].max() < 1e-9, name
+        assert d.max() < 1e-3, name
+    tau = 0.004
+    ma = run_metrics(filter_run(simd, [tau]), tau=tau, raw=simd)
+    mb = run_metrics(filter_run(seq, [tau]), tau=tau, raw=seq)
+    scalars = [v for v in ma.data_vars if ma[v].ndim == 0 and v not in ("wall_time_s", "particle_steps_per_s")]
+    assert len(scalars) > 20
+    for v in scalars:
+        np.testing.assert_allclose(float(mb[v]), float(ma[v]), rtol=1e-3, err_msg=v)
