@@ -2,9 +2,10 @@
 
 python benchmarks/micro_rates.py [threads] [skin_factor ...]
 
-A perturbed fluid lattice (20 000 fluid, 3 231 wall particles) sorted by cell; times (min over
-repeats of time.process_time) of fluid_rates over the Verlet lists, wall_state, and one list
-rebuild (cell sort + permutation of the 10 state arrays + list fill), for each skin in units of h.
+A perturbed fluid lattice (20 000 fluid, 6 180 wall particles with the defaults h = 1.33 dx,
+4 wall layers) sorted by cell; times (min over repeats of time.process_time, i.e. CPU time of all
+threads) of fluid_rates over the Verlet lists, wall_state, and one list rebuild (cell sort +
+permutation of the 10 state arrays + list fill), for each skin in units of h.
 """
 
 import os

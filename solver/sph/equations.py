@@ -1,7 +1,10 @@
 """Rates of change of the fluid particles: continuity eq. (2) with diffusion eq. (5), momentum eq. (3).
 
 Pair terms are small inlined functions (suffix ``_ij``); :func:`fluid_rates` gathers them over
-the neighbours j of every fluid particle i (``prange`` over i, writing only index i). Wall
+the neighbours j of every fluid particle i (``prange`` over i, writing only index i). The loop
+over j is branch-free and SIMD-vectorised (``JIT_PAIRS``: 4 partial sums per particle sum, in an
+order fixed by the particle's own list, so the result is deterministic and independent of the
+thread count; README "Speed"). Wall
 (dummy) particles enter with the state set by :mod:`solver.boundary`.
 
 Units: positions m, velocities m s-1, densities kg m-3, pressures Pa, masses kg (unit depth).
