@@ -15,8 +15,8 @@ import time
 import numba
 import numpy as np
 
-from solver.sph import boundary, eos, equations, geometry
 from solver.config import Case
+from solver.sph import boundary, eos, equations, geometry
 from solver.sph.kernel import SUPPORT
 from solver.sph.neighbours import SKIN_FACTOR, Grid, VerletLists
 

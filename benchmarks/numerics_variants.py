@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from solver.post import validation
-from solver.post.metrics import run_metrics
+from solver.post import lobovsky, validation
 from solver.post.filters import filter_run
+from solver.post.metrics import run_metrics
 
 TAU_T = 0.01
 WINDOW = (3.5, 5.0)
@@ -59,7 +59,7 @@ def measure(path) -> dict:
     std, period = residual(f["T"].values, f["Phi"].isel(tau=0).values)
     sim = v.sel(source="sim")
     out = dict(run=Path(path).stem, res_std=std, period_ms=period * ts * 1e3)
-    out.update({f"{s}_max": float(sim["max_P"].sel(sensor=s)) for s in validation.SENSORS})
+    out.update({f"{s}_max": float(sim["max_P"].sel(sensor=s)) for s in lobovsky.SENSORS})
     out["P1_first"] = float(sim["first_peak_P"].sel(sensor="P1"))
     out.update({f"{s}_dT_imp": float(v["impact_T_difference"].sel(sensor=s)) for s in ("P1", "P2", "P3")})
     T, phi = f["T"].values, f["Phi"].isel(tau=0).values

@@ -69,7 +69,7 @@ def main():
         stats, loop, steps = profile(case, threads)
         print(f"\ndx = {args.dx:g} m, T_end = {args.t_end:g}, {threads} thread(s): {steps} steps, loop {loop:.1f} s, "
               f"{1e3 * loop / steps:.3f} ms/step")
-        print(f"| kernel | calls | total [s] | ms/step | share of loop |\n|---|---|---|---|---|")
+        print("| kernel | calls | total [s] | ms/step | share of loop |\n|---|---|---|---|---|")
         for key, (n, tot) in sorted(stats.items(), key=lambda kv: -kv[1][1]):
             print(f"| {key} | {n} | {tot:.2f} | {1e3 * tot / steps:.3f} | {100 * tot / loop:.1f} % |")
         rest = loop - sum(t for _, t in stats.values())

@@ -64,8 +64,8 @@ def cmd_config(args):
 
 
 def cmd_filter(args):
+    from .io import write_dataset
     from .post.filters import check_tau, default_tau, filter_run
-    from .io import open_dataset, write_dataset
 
     ds = _open(args.run)
     taus = args.tau if args.tau else [default_tau(ds)]

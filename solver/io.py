@@ -8,9 +8,9 @@ of an ordinary ``open()`` under the process's umask (0644 under the usual 022), 
 
 from __future__ import annotations
 
+import csv
 import os
 import subprocess
-import csv
 import tempfile
 from pathlib import Path
 from typing import Iterable, Sequence

@@ -29,20 +29,29 @@ def rates(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, vol_w, h, c0, alpha, 
     rho_j - rho_i - k_hydro (y_i - y_j) (Fourtakas et al. 2019 to first order)."""
     delta_wall = delta if delta_wall is None else delta_wall
     n = x.size
-    X = np.concatenate([x, xw]); Yy = np.concatenate([y, yw])
-    U = np.concatenate([u, uw]); V = np.concatenate([v, vw])
-    R = np.concatenate([rho, rhow]); Pp = np.concatenate([p, pw])
+    X = np.concatenate([x, xw])
+    Yy = np.concatenate([y, yw])
+    U = np.concatenate([u, uw])
+    V = np.concatenate([v, vw])
+    R = np.concatenate([rho, rhow])
+    Pp = np.concatenate([p, pw])
     M = np.concatenate([m, rhow * vol_w])
     vol = M / R
     is_wall = np.r_[np.zeros(n, bool), np.ones(xw.size, bool)]
-    ax = np.zeros(n); ay = np.full(n, -g); dr = np.zeros(n)
+    ax = np.zeros(n)
+    ay = np.full(n, -g)
+    dr = np.zeros(n)
     for i in range(n):
-        rx = x[i] - X; ry = y[i] - Yy; r2 = rx**2 + ry**2
+        rx = x[i] - X
+        ry = y[i] - Yy
+        r2 = rx**2 + ry**2
         sel = (r2 > 0) & (r2 < (SUPPORT * h) ** 2)
         gx, gy = grad_w(rx[sel], ry[sel], h)
-        uij = u[i] - U[sel]; vij = v[i] - V[sel]
+        uij = u[i] - U[sel]
+        vij = v[i] - V[sel]
         # the wall is at rest in eq. (2); its free-slip ghost velocity enters Pi only
-        uc = np.where(is_wall[sel], u[i], uij); vc = np.where(is_wall[sel], v[i], vij)
+        uc = np.where(is_wall[sel], u[i], uij)
+        vc = np.where(is_wall[sel], v[i], vij)
         dr[i] += np.sum(rho[i] * vol[sel] * (uc * gx + vc * gy))
         dlt = np.where(is_wall[sel], delta_wall, delta)
         psi = R[sel] - rho[i] - k_hydro * ry[sel]
@@ -51,17 +60,22 @@ def rates(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, vol_w, h, c0, alpha, 
         mu = h * vr / (r2[sel] + 0.01 * h * h)
         pi = np.where(vr < 0, (-alpha * c0 * mu + beta * mu**2) * 0.5 * (1 / rho[i] + 1 / R[sel]), 0.0)
         f = -M[sel] * (Pp[sel] / R[sel] ** 2 + p[i] / rho[i] ** 2 + pi)
-        ax[i] += np.sum(f * gx); ay[i] += np.sum(f * gy)
+        ax[i] += np.sum(f * gx)
+        ay[i] += np.sum(f * gy)
     return ax, ay, dr
 
 
 def visc_rate(x, y, u, v, xw, yw, uw, vw, h):
     """max_j |h v_ij.x_ij / (r^2 + 0.01 h^2)| over the fluid and wall neighbours in the support."""
-    X = np.concatenate([x, xw]); Yy = np.concatenate([y, yw])
-    U = np.concatenate([u, uw]); V = np.concatenate([v, vw])
+    X = np.concatenate([x, xw])
+    Yy = np.concatenate([y, yw])
+    U = np.concatenate([u, uw])
+    V = np.concatenate([v, vw])
     out = np.zeros(x.size)
     for i in range(x.size):
-        rx = x[i] - X; ry = y[i] - Yy; r2 = rx**2 + ry**2
+        rx = x[i] - X
+        ry = y[i] - Yy
+        r2 = rx**2 + ry**2
         sel = (r2 > 0) & (r2 < (SUPPORT * h) ** 2)
         mu = h * ((u[i] - U[sel]) * rx[sel] + (v[i] - V[sel]) * ry[sel]) / (r2[sel] + 0.01 * h * h)
         out[i] = np.abs(mu).max(initial=0.0)
@@ -70,8 +84,10 @@ def visc_rate(x, y, u, v, xw, yw, uw, vw, h):
 
 def shepard(x, y, rho, m, xw, yw, rhow, vol_w, h):
     """Eq. (6) over fluid and wall neighbours."""
-    X = np.concatenate([x, xw]); Yy = np.concatenate([y, yw])
-    M = np.concatenate([m, rhow * vol_w]); R = np.concatenate([rho, rhow])
+    X = np.concatenate([x, xw])
+    Yy = np.concatenate([y, yw])
+    M = np.concatenate([m, rhow * vol_w])
+    R = np.concatenate([rho, rhow])
     out = np.empty(x.size)
     for i in range(x.size):
         wij = w(np.hypot(x[i] - X, y[i] - Yy), h)
@@ -81,7 +97,8 @@ def shepard(x, y, rho, m, xw, yw, rhow, vol_w, h):
 
 def sensor(xs, ys, x, y, p, h):
     """Eq. (7) over fluid particles; returns (p_S, count)."""
-    ps = np.empty(len(xs)); n = np.empty(len(xs), int)
+    ps = np.empty(len(xs))
+    n = np.empty(len(xs), int)
     for s in range(len(xs)):
         r = np.hypot(xs[s] - x, ys[s] - y)
         wij = w(r, h)
@@ -92,14 +109,17 @@ def sensor(xs, ys, x, y, p, h):
 
 def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, h, g, rho0, c0, gamma):
     """Adami et al. (2012) extrapolation, p_w >= 0, free-slip tangential velocity."""
-    pw = np.zeros(xw.size); uw = np.zeros(xw.size); vw = np.zeros(xw.size)
+    pw = np.zeros(xw.size)
+    uw = np.zeros(xw.size)
+    vw = np.zeros(xw.size)
     for k in range(xw.size):
         wij = w(np.hypot(xw[k] - x, yw[k] - y), h) * np.pi * h * h
         s = wij.sum()
         if s > 0:
             pw[k] = max((np.sum(p * wij) - g * np.sum(rho * (yw[k] - y) * wij)) / s, 0.0)
             vt = (np.sum(u * wij) * txw[k] + np.sum(v * wij) * tyw[k]) / s
-            uw[k] = vt * txw[k]; vw[k] = vt * tyw[k]
+            uw[k] = vt * txw[k]
+            vw[k] = vt * tyw[k]
     rhow = rho0 * (1 + gamma * pw / (c0**2 * rho0)) ** (1 / gamma)
     return uw, vw, rhow, pw
 
@@ -110,7 +130,9 @@ def wall_pair_force(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, on_wall, vo
     XW, YW, UW, VW, RW, PW = xw[sel_w], yw[sel_w], uw[sel_w], vw[sel_w], rhow[sel_w], pw[sel_w]
     total = 0.0
     for i in range(x.size):
-        rx = x[i] - XW; ry = y[i] - YW; r2 = rx**2 + ry**2
+        rx = x[i] - XW
+        ry = y[i] - YW
+        r2 = rx**2 + ry**2
         sel = r2 < (SUPPORT * h) ** 2
         gx, _ = grad_w(rx[sel], ry[sel], h)
         vr = (u[i] - UW[sel]) * rx[sel] + (v[i] - VW[sel]) * ry[sel]

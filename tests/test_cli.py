@@ -7,7 +7,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 import xarray as xr
 import yaml
@@ -143,8 +142,9 @@ def test_exponent_hint_only_for_exponent_numbers(tmp_path):
 
 
 def test_validate_refuses_a_raw_run_file(tmp_path):
-    from solver.io import write_dataset
     from synthetic import synthetic_run
+
+    from solver.io import write_dataset
 
     run, _ = synthetic_run()
     write_dataset(run, tmp_path / "run.nc")

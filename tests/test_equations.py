@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-
 import reference as ref
-from solver.sph import boundary, eos, equations, geometry, integrator, sensors
+
 from solver.config import Case
+from solver.sph import boundary, eos, equations, geometry, integrator, sensors
 from solver.sph.kernel import SUPPORT
 from solver.sph.neighbours import SKIN_FACTOR, Grid, VerletLists
 

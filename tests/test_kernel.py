@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 import pytest
-
 import reference as ref
+
 from solver.sph import kernel
 
 

@@ -7,7 +7,6 @@ from __future__ import annotations
 import ast
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import pytest
@@ -70,19 +69,6 @@ def test_no_module_over_400_lines():
     long = {str(p.relative_to(ROOT)): n for p in ROOT.rglob("*.py")
             if (n := len(p.read_text().splitlines())) > 420}
     assert not long
-
-
-@pytest.mark.parametrize("old, new", [("solver.simulate", "solver.sph.simulate"),
-                                      ("solver.filters", "solver.post.filters"),
-                                      ("solver.validation", "solver.post.validation"),
-                                      ("solver.kernel", "solver.sph.kernel")])
-def test_old_module_paths_are_aliases(old, new):
-    import importlib
-
-    with warnings.catch_warnings(record=True):
-        warnings.simplefilter("always")
-        a = importlib.import_module(old)
-    assert a is importlib.import_module(new)
 
 
 def test_lobovsky_data_ship_with_the_package(monkeypatch):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from solver.post import validation
 from solver.config import Case
+from solver.post import validation
 from solver.post.filters import default_tau, filter_run
 from solver.sph.simulate import simulate
 

@@ -4,8 +4,8 @@ column over a long time, the acoustic time-step limit."""
 import numpy as np
 import pytest
 
-from solver.sph import integrator
 from solver.config import Case
+from solver.sph import integrator
 from solver.sph.simulate import simulate
 
 

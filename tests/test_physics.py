@@ -4,9 +4,9 @@ import numba
 import numpy as np
 import pytest
 
-from solver.sph import geometry
 from solver.config import Case
 from solver.post.filters import filter_run
+from solver.sph import geometry
 from solver.sph.simulate import simulate
 
 HYDRO = {"geometry": {"dx": 0.015, "column_length": 0.3, "wall_distance": 0.0, "tank_height": 0.45},
@@ -172,9 +172,9 @@ def test_simd_sums_move_the_12mm_default_run_only_at_round_off(monkeypatch):
     """The pair loops keep SIMD partial sums (``JIT_PAIRS``: fastmath ``reassoc``), so a run is
     not bit-equal to one with sequential sums (nor to the runs before issue 12). The documented
     bound (README "Speed"): the default case at dx = 12 mm to T = 8 with the same kernels
-    recompiled without reassociation (sequential sums) takes the same number of steps (sample times equal to 1e-6), has the same valid
-    sensor readings, P and Phi agree to 1e-9 up to T = 2.5 (impact and run-up) and to 1e-3 over
-    the whole run, and every scalar metric to 1e-3 relative (measured: 8e-13, 4e-5, 0)."""
+    recompiled without reassociation (sequential sums) takes the same number of steps (sample times equal to
+    1e-6), has the same valid sensor readings, P and Phi agree to 1e-9 up to T = 2.5 (impact and run-up)
+    and to 1e-3 over the whole run, and every scalar metric to 1e-3 relative (measured: 8e-13, 4e-5, 0)."""
     from numba import njit
 
     from solver.post.metrics import run_metrics

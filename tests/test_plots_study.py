@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
-import xarray as xr
+from synthetic import synthetic_filtered, synthetic_metrics
 
 from solver.io import write_dataset
 from solver.post.aggregate import aggregate
 
-from synthetic import *  # noqa: F403
 
 # ---------------------------------------------------------------------------------------------
 # figures (Agg, from synthetic study data)
@@ -56,7 +53,8 @@ def _varied_study():
     st.attrs["sweep_dims"] = "dx wall_distance tau"
     dx = st["dx"]
     # L = 0.8 m: monotone with an extrapolation far below the data; L = 1.01 m: oscillatory
-    st["Phi_max"].loc[dict(wall_distance=0.8)] = (0.2 + 5.0 * dx ** 0.6).broadcast_like(st["Phi_max"].sel(wall_distance=0.8))
+    at = dict(wall_distance=0.8)
+    st["Phi_max"].loc[at] = (0.2 + 5.0 * dx ** 0.6).broadcast_like(st["Phi_max"].sel(at))
     st["Phi_max"].loc[dict(wall_distance=1.01)] = (1.0 + 0.1 * np.cos(dx * 700)).broadcast_like(
         st["Phi_max"].sel(wall_distance=1.01))
     drop = [k for k in st if k.endswith(("_order", "_gci", "_extrapolated", "_flag"))]

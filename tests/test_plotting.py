@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import importlib.util
-import runpy
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from solver.plots import paper as plotting
-from solver.post import validation
+from solver.post import lobovsky
 from solver.post.filters import filter_run
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -41,8 +39,8 @@ def assert_png(path: Path):
 
 def test_sensor_pressure_figure(filtered, tmp_path):
     path = plotting.sensor_pressure_figure(filtered, tmp_path / "fig2.png", tau=3e-3,
-                                           experiment=validation.load_experiment(),
-                                           band=validation.load_sensor2_band())
+                                           experiment=lobovsky.load_experiment(),
+                                           band=lobovsky.load_sensor2_band())
     assert_png(path)
     assert_png(plotting.sensor_pressure_figure(filtered, tmp_path / "fig2_bare.png"))
 
@@ -70,8 +68,8 @@ def test_paper_figures(run, filtered, tmp_path):
     snaps = [tmp_path / "snapshot_0_T2.48.png", tmp_path / "snapshot_1_T2.8.png"]
     written = plotting.paper_figures(filtered, run, fig2=tmp_path / "fig2.png", fig3=tmp_path / "fig3.png",
                                      fig4=tmp_path / "fig4.png", snapshots=snaps, tau=3e-3,
-                                     experiment=validation.load_experiment(),
-                                     band=validation.load_sensor2_band(), dpi=60)
+                                     experiment=lobovsky.load_experiment(),
+                                     band=lobovsky.load_sensor2_band(), dpi=60)
     assert len(written) == 5
     for path in written:
         assert_png(path)

@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 import xarray as xr
+from synthetic import H, synthetic_filtered, synthetic_metrics
 
 from solver.io import write_dataset
 from solver.post.aggregate import aggregate
+from solver.post.metrics import run_metrics
 from solver.post.summary import validation_summary, validation_summary_csv
 
-from synthetic import *  # noqa: F403
 
 # ---------------------------------------------------------------------------------------------
 # aggregation -> study.nc

@@ -3,8 +3,6 @@ a known phase change and second-order grid convergence."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 import xarray as xr
@@ -28,7 +26,8 @@ def synthetic_study(members=5, spread=0.01, seed=0):
 
     def var(profile, long_name):
         data = np.broadcast_to(profile[None, :, None], shape) * grid * noise
-        return (("dx", "wall_distance", "member"), data[:, :, :, None] * np.ones(1), {"units": "1", "long_name": long_name})
+        return (("dx", "wall_distance", "member"), data[:, :, :, None] * np.ones(1),
+                {"units": "1", "long_name": long_name})
 
     fallback = 2.0 - 0.5 * (L - 1.2) ** 2                                 # largest at L = 1.2 m (interior)
     impact = np.where(L < 0.45, 3.0, 0.8)                                 # dominates only close to the wall

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 import xarray as xr
 
 from solver.post.convergence import grid_convergence
+
 
 # ---------------------------------------------------------------------------------------------
 # grid convergence

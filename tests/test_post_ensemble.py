@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from synthetic import synthetic_filtered
 
 from solver.post.ensemble import compare, compare_markdown
 from solver.post.validation import validate
-
-from synthetic import synthetic_filtered
 
 
 def _members(amps):

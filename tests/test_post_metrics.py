@@ -6,12 +6,11 @@ import math
 
 import numpy as np
 import pytest
-import xarray as xr
+from synthetic import G, H, synthetic_filtered, synthetic_run
 
 from solver.post import signals as sig
 from solver.post.metrics import run_metrics
 
-from synthetic import *  # noqa: F403
 
 # ---------------------------------------------------------------------------------------------
 # metrics on synthetic series

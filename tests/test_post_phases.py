@@ -6,11 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from synthetic import synthetic_filtered  # noqa: E402
 
 from solver.post import phases as ph
 from solver.post.metrics import run_metrics
-
-from synthetic import synthetic_filtered  # noqa: E402
 
 
 def _wall(Y_top, Yw):
@@ -75,6 +74,7 @@ def test_run_metrics_has_the_phase_metrics_of_both_forces():
         peaks = [float(m[f"{force}_{p}_max"]) for p in ph.PHASES]
         overall = float(m["Phi_max"]) * (1.1 if force == "Phi_pair" else 1.0)
         assert max(v for v in peaks if np.isfinite(v)) == pytest.approx(overall, rel=1e-12)
-        assert all(float(m[f"{force}_{p}_impulse"]) >= 0 for p in ph.PHASES if np.isfinite(float(m[f"{force}_{p}_impulse"])))
+        impulses = [float(m[f"{force}_{p}_impulse"]) for p in ph.PHASES]
+        assert all(v >= 0 for v in impulses if np.isfinite(v))
     assert float(m["Phi_pair_max"]) == pytest.approx(1.1 * float(m["Phi_max"]), rel=1e-12)
     assert float(m["P_corner_impact_max"]) == pytest.approx(float(m["P_corner_max"]), rel=1e-12)

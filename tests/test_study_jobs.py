@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
-import pytest
-import xarray as xr
-
 from pathlib import Path
 
+import pytest
+
 from solver import study as S
+
 
 # ---------------------------------------------------------------------------------------------
 # resources and hashes

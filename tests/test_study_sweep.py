@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 import pytest
-import xarray as xr
 
 from solver import study as S
+
 
 # ---------------------------------------------------------------------------------------------
 # naming

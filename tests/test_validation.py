@@ -20,7 +20,7 @@ G, H = 9.81, 0.3
 
 @pytest.fixture(scope="module")
 def experiment():
-    return val.load_experiment()
+    return lobovsky.load_experiment()
 
 
 def test_data_dir_default_and_override(monkeypatch, tmp_path):
@@ -28,7 +28,7 @@ def test_data_dir_default_and_override(monkeypatch, tmp_path):
     assert (lobovsky.data_dir() / "README.md").is_file()
     monkeypatch.setenv(lobovsky.DATA_ENV, str(tmp_path))
     with pytest.raises(FileNotFoundError, match=lobovsky.DATA_ENV):
-        val.load_experiment()
+        lobovsky.load_experiment()
 
 
 def test_experiment_layout(experiment):
@@ -37,11 +37,11 @@ def test_experiment_layout(experiment):
     assert experiment.sizes["T"] == 25001
     assert experiment["T"].values[-1] == pytest.approx(7.148, abs=1e-3)
     np.testing.assert_allclose(experiment["Y"].values, [0.01, 0.05, 0.10, 0.267], atol=5e-4)
-    one = val.load_single_run(2)
+    one = lobovsky.load_single_run(2)
     np.testing.assert_array_equal(one["P"].values, experiment["P"].sel(sensor="P2").values)
-    assert one.attrs["sensor"] == "P2" and val.load_single_run("p3").attrs["z_mm"] == 30.0
+    assert one.attrs["sensor"] == "P2" and lobovsky.load_single_run("p3").attrs["z_mm"] == 30.0
     with pytest.raises(ValueError, match="sensor"):
-        val.load_single_run(5)
+        lobovsky.load_single_run(5)
 
 
 # README: | sensor | first P > 0.05 at T | first-impact peak P (at T) | second rise at T | second max P (at T) |
@@ -53,7 +53,7 @@ README_TABLE = {
 }
 
 
-@pytest.mark.parametrize("sensor", val.SENSORS)
+@pytest.mark.parametrize("sensor", lobovsky.SENSORS)
 def test_single_run_reproduces_readme_table(experiment, sensor):
     T = experiment["T"].values
     P = experiment["P"].sel(sensor=sensor).values
@@ -73,7 +73,7 @@ def test_p4_largest_value_is_the_rolling_wave(experiment):
 
 
 def test_sensor2_band_reproduces_readme():
-    band = val.load_sensor2_band()
+    band = lobovsky.load_sensor2_band()
     T, med = band["T"].values, band["median"].values
     assert val.impact_time(T, med) == pytest.approx(2.460, abs=5e-4)
     p, t = val.global_max(T, med)
@@ -83,11 +83,11 @@ def test_sensor2_band_reproduces_readme():
     assert p == pytest.approx(0.87, abs=0.005) and t == pytest.approx(6.03, abs=0.005)
     assert np.all(band["p2_5"].values <= med) and np.all(med <= band["p97_5"].values)
     # README caveat: the pointwise median's maximum is below the median of per-run peaks
-    assert p < val.load_peak_table()["median"].sel(sensor="P2")
+    assert p < lobovsky.load_peak_table()["median"].sel(sensor="P2")
 
 
 def test_peak_table():
-    tab = val.load_peak_table()
+    tab = lobovsky.load_peak_table()
     np.testing.assert_allclose(tab["median"].values, [3.1164, 1.9593, 1.4914, 1.0275])
     np.testing.assert_allclose(tab["p2_5"].values, [2.5581, 1.8152, 1.3561, 0.8241])
     np.testing.assert_allclose(tab["p97_5"].values, [4.4640, 2.1577, 1.6911, 1.2378])
@@ -203,7 +203,7 @@ def filtered_from_experiment(experiment, stride=1, scale=1.0, taus=(1e-3,), t_en
         coords={"tau": ("tau", list(taus), {"units": "s"}),
                 "tau_T": ("tau", np.array(taus) * math.sqrt(G / H), {"units": "1"}),
                 "time": ("time", time, {"units": "s"}), "T": ("time", T, {"units": "1"}),
-                "sensor": ("sensor", list(val.SENSORS)),
+                "sensor": ("sensor", list(lobovsky.SENSORS)),
                 "Y": ("sensor", [0.01, 0.05, 0.10, 0.267], {"units": "1"})},
         attrs={"g": G, "column_height": H, "column_length": 0.6, "wall_distance": 1.01, "rho0": 997.0})
 

@@ -14,9 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import Normalize
-from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from ..post.lobovsky import SENSORS
@@ -41,8 +39,8 @@ def sensor_pressure_figure(filtered: xr.Dataset, path, *, tau=None, experiment: 
                            band: xr.Dataset | None = None, dpi: int = DPI) -> Path:
     """Fig. 2: P(T) at the sensors P1-P4, simulation (filtered at ``tau`` [s], default the
     first) against the experiment (``experiment``: P(sensor, T), e.g.
-    :func:`solver.validation.load_experiment`) with the sensor-2 2.5-97.5 % band
-    (``band``: :func:`solver.validation.load_sensor2_band`) shaded. Either may be None.
+    :func:`solver.post.lobovsky.load_experiment`) with the sensor-2 2.5-97.5 % band
+    (``band``: :func:`solver.post.lobovsky.load_sensor2_band`) shaded. Either may be None.
     """
     ds, tau_used = _select_tau(filtered, tau)
     T = _T(ds)
@@ -98,7 +96,8 @@ def force_figure(filtered: xr.Dataset, path, *, taus=None, dpi: int = DPI) -> Pa
     return save(fig, path)
 
 
-def wall_pressure_map_figure(filtered: xr.Dataset, path, *, tau=None, vmax=None, max_columns: int = 2000, dpi: int = DPI) -> Path:
+def wall_pressure_map_figure(filtered: xr.Dataset, path, *, tau=None, vmax=None, max_columns: int = 2000,
+                             dpi: int = DPI) -> Path:
     """Fig. 4: map of P_on_wall(Y, T) on the downstream wall at ``tau`` [s] (default the first).
 
     Dry / invalid readings (NaN) stay blank. For drawing, time is decimated to at most

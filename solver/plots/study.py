@@ -15,8 +15,6 @@ from typing import Sequence
 import matplotlib
 import numpy as np
 import xarray as xr
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 from matplotlib.ticker import NullLocator
 
 from ..post.convergence import grid_convergence

@@ -50,8 +50,10 @@ def answer_markdown(ans: xr.Dataset) -> str:
     LH = ans["L_over_H"].values
     a = ans.attrs
     lines = ["# Wall loads after a dam break versus the wall distance", "",
-             f"Study: {a.get('n_dx')} particle spacings (finest dx = {1e3 * float(a.get('finest_dx', math.nan)):g} mm), "
-             f"{a.get('n_members')} ensemble member(s), filter period tau = {1e3 * float(a.get('tau', math.nan)):g} ms, "
+             f"Study: {a.get('n_dx')} particle spacings "
+             f"(finest dx = {1e3 * float(a.get('finest_dx', math.nan)):g} mm), "
+             f"{a.get('n_members')} ensemble member(s), "
+             f"filter period tau = {1e3 * float(a.get('tau', math.nan)):g} ms, "
              f"wall distances L = {L.min():g} ... {L.max():g} m (L/H = {LH.min():.2f} ... {LH.max():.2f}). "
              f"Phi = 2F/(rho0 g H^2); phases as in solver.post.phases (impact, run-up, fall-back).", ""]
     lines.append("## What it says")
@@ -64,7 +66,8 @@ def answer_markdown(ans: xr.Dataset) -> str:
             lines.append(f"* The largest force comes in the **{kinds[0]}** phase at every distance studied.")
         elif math.isfinite(change):
             lines.append(f"* The phase carrying the largest force changes at L = {change:.2f} m "
-                         f"(L/H = {change / (L[0] / LH[0]):.2f}): {', '.join(f'{x:g} m: {n}' for x, n in zip(L, names))}.")
+                         f"(L/H = {change / (L[0] / LH[0]):.2f}): "
+                         f"{', '.join(f'{x:g} m: {n}' for x, n in zip(L, names))}.")
     for m in ("Phi_fallback_max", "Phi_runup_max", "Phi_impact_max", "Phi_pair_fallback_max", "Phi_max"):
         if f"{m}_L_extreme" not in ans:
             continue
@@ -75,7 +78,8 @@ def answer_markdown(ans: xr.Dataset) -> str:
         where = "inside the swept range" if float(ans[f"{m}_extreme_interior"]) > 0.5 else \
             "at an end of the swept range (no interior extreme found)"
         lines.append(f"* Largest `{m}` = {_band(ans, m, j)} at L = {Ls:g} m, {where}; distances whose band "
-                     f"reaches it: {float(ans[f'{m}_L_extreme_lower']):g} ... {float(ans[f'{m}_L_extreme_upper']):g} m.")
+                     f"reaches it: {float(ans[f'{m}_L_extreme_lower']):g} ... "
+                     f"{float(ans[f'{m}_L_extreme_upper']):g} m.")
     k = float(ans["power_law_exponent"])
     if math.isfinite(k):
         lo, hi = float(ans["power_law_exponent_lower"]), float(ans["power_law_exponent_upper"])

@@ -8,7 +8,6 @@ from typing import Sequence
 import numpy as np
 import xarray as xr
 
-
 #: Accepted range of the observed order. The GCI with safety factor 1.25 and the Richardson
 #: extrapolation assume the three grids are in the asymptotic range, where the observed order is
 #: near the formal order (Roache 1998, Verification and Validation in Computational Science and

@@ -61,7 +61,8 @@ def compare(filtered: Sequence[xr.Dataset], tau=None, *, peak_table: xr.Dataset 
     out = xr.Dataset(
         {"peak_P_members": (("member", "sensor"), peaks, {"units": "1", "long_name": "per-run peak P of each member"}),
          "peak_P_sim": (("stat", "sensor"), q, {"units": "1", "long_name": "percentiles of the members' peak P"}),
-         "peak_P_exp": (("stat", "sensor"), exp, {"units": "1", "long_name": "Table 2 percentiles of the per-run peak P "
+         "peak_P_exp": (("stat", "sensor"), exp, {"units": "1",
+                                                 "long_name": "Table 2 percentiles of the per-run peak P "
                                                                              "(100 runs)"}),
          "range_width_ratio": ("sensor", (q[2] - q[0]) / (exp[2] - exp[0]), {
              "units": "1", "long_name": "width of the members' 2.5-97.5 % peak range over the experiment's"}),

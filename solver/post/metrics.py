@@ -12,8 +12,15 @@ import numpy as np
 import xarray as xr
 
 from .phases import PHASES, phase_bounds, phase_impulse, phase_peak, runup_height
-from .signals import (STUDY_IMPACT_THRESHOLD, common_grid, first_drop_peak_index, impact_index,
-                      nan_argmax, on_grid, select_tau)
+from .signals import (
+    STUDY_IMPACT_THRESHOLD,
+    common_grid,
+    first_drop_peak_index,
+    impact_index,
+    nan_argmax,
+    on_grid,
+    select_tau,
+)
 
 #: The forces of the per-phase metrics: eq. (9)'s sensor-array force and the pair force.
 FORCES = {"Phi": "filtered sensor-array force Phi, eq. (13)",
@@ -40,7 +47,8 @@ def without_orphan_units(attrs: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str, Any] | None = None,
-                raw: xr.Dataset | None = None, impact_sensor: str = "P1", impact_threshold: float = STUDY_IMPACT_THRESHOLD,
+                raw: xr.Dataset | None = None, impact_sensor: str = "P1",
+                impact_threshold: float = STUDY_IMPACT_THRESHOLD,
                 first_peak_drop: float = 0.1, first_peak_min_fraction: float = 0.2,
                 dT: float = 0.005) -> xr.Dataset:
     """Metrics of one filtered run at one tau (``docs/data-model.md``).

@@ -20,10 +20,26 @@ import numpy as np
 import xarray as xr
 
 from ..io import write_csv, write_dataset
-from .lobovsky import (GEOMETRY, REFERENCE, SENSOR_Z_MM, SENSORS, load_experiment,  # noqa: F401
-                       load_peak_table, load_sensor2_band, load_single_run)
-from .signals import (FIRST_PEAK_WINDOW, VALIDATION_IMPACT_THRESHOLD, T_axis, first_window_peak,
-                      impact_time, max_in, on_grid, select_tau, series, time_window)
+from .lobovsky import (
+    GEOMETRY,
+    REFERENCE,
+    SENSOR_Z_MM,
+    SENSORS,
+    load_experiment,
+    load_peak_table,
+)
+from .signals import (
+    FIRST_PEAK_WINDOW,
+    VALIDATION_IMPACT_THRESHOLD,
+    T_axis,
+    first_window_peak,
+    impact_time,
+    max_in,
+    on_grid,
+    select_tau,
+    series,
+    time_window,
+)
 
 #: Default metric parameters (non-dimensional T), see the metric docstrings.
 IMPACT_THRESHOLD = VALIDATION_IMPACT_THRESHOLD

@@ -86,8 +86,9 @@ def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
     pressure rho0 g (y_i - y_j) to first order, Fourtakas et al. 2019; 0: the plain form).
 
     m[j] [kg m-1] are the fluid masses; a wall particle has the fixed volume vol_w [m2 per m]
-    (its lattice cell) and the mass rhow[j] * vol_w. acc_x, acc_y [m s-2] include gravity (0, -g); drho [kg m-3 s-1] includes the diffusion
-    term D_i (fluid and wall neighbours; wall densities carry the hydrostatic extrapolation); visc_rate[i] = max_j |h v_ij.x_ij / (r^2 + eta^2)|
+    (its lattice cell) and the mass rhow[j] * vol_w. acc_x, acc_y [m s-2] include gravity (0, -g);
+    drho [kg m-3 s-1] includes the diffusion term D_i (fluid and wall neighbours; wall densities carry the
+    hydrostatic extrapolation); visc_rate[i] = max_j |h v_ij.x_ij / (r^2 + eta^2)|
     [m s-1] for the viscous time-step limit. The candidates j are the Verlet lists nbr[i, :cnt[i]]
     (fluid) and nbrw[i, :cntw[i]] (wall) of :mod:`solver.neighbours`; only pairs with r < 3h enter.
     """

@@ -5,8 +5,9 @@ dx_eff = H / round(H/dx) (so the column height is an exact number of particles);
 n_cols = round(column_length/dx_eff) particles long and the downstream wall face sits on the
 lattice, x_wall = round((n_cols dx_eff + wall_distance)/dx_eff) dx_eff (within dx_eff/2 of the
 requested distance): wall particles must share the fluid lattice exactly, since a wall row that
-is sparser by a fraction e leaves an unbalanced force ~ e p/(rho h sqrt(pi)) on the bed layer. Dummy wall particles fill ceil(3h/dx_eff) layers behind
-the bed and both side walls up to the tank height, with corner blocks. Each fluid particle's mass
+is sparser by a fraction e leaves an unbalanced force ~ e p/(rho h sqrt(pi)) on the bed layer.
+Dummy wall particles fill ceil(3h/dx_eff) layers behind the bed and both side walls up to the tank
+height, with corner blocks. Each fluid particle's mass
 is its hydrostatic initial density times dx_eff^2, so that its SPH volume m/rho equals its
 lattice cell (a uniform mass rho0 dx^2 would leave a spurious downward force of ~ (rho/rho0 - 1) g
 near the bed that lets a fast bed layer sink into a free-slip wall).

@@ -13,7 +13,6 @@ import xarray as xr
 from ..config import PARAMETERS
 from . import sensors
 
-
 #: CF 4.4 time units (a reference time is required): the column is released at the epoch, so the
 #: values are seconds since the release. ``solver.io.open_dataset`` reads them as float seconds.
 TIME_UNITS = "seconds since 1970-01-01 00:00:00"

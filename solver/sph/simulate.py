@@ -19,8 +19,8 @@ import numba
 import numpy as np
 import xarray as xr
 
-from . import boundary, eos, equations, geometry, integrator, sensors, wallforce
 from ..config import Case
+from . import boundary, eos, equations, geometry, integrator, sensors, wallforce
 from .kernel import SUPPORT
 from .neighbours import SKIN_FACTOR, Grid, VerletLists
 from .runfile import run_dataset as _dataset

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ._numba import JIT, JIT_PARALLEL, njit, prange
+from ._numba import JIT_PARALLEL, njit, prange
 from .equations import ETA2_FACTOR, artificial_viscosity_ij, momentum_ij
 from .kernel import SUPPORT, w_and_grad
 
