@@ -21,7 +21,7 @@ and ``Phi_max``), along ``wall_distance`` (and L/H):
 * ``dominant_phase``: the phase whose force peak is largest at each distance, and
   ``phase_change_distance``: where it changes (the "qualitative change" the paper asks about).
 
-Numpy/xarray only; :func:`answer_markdown` writes the same in sentences and a table.
+Numpy/xarray only; :func:`solver.post.answer_md.answer_markdown` writes the same in sentences and a table.
 """
 
 from __future__ import annotations

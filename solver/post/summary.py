@@ -98,7 +98,7 @@ def validation_summary(tables: Sequence[xr.Dataset], dx: Sequence[float],
         "Conventions": "CF-1.8",
         "title": "dambreak-sph validation against Lobovsky et al. (2014): sensitivity to the resolution",
         "experiment": str(first.attrs.get("experiment", "")),
-        "comment": "metrics of solver.validation.validate per (dx, tau); source = exp repeats the "
+        "comment": "metrics of solver.post.validation.validate per (dx, tau); source = exp repeats the "
                    "experiment's values (single run 'peak event 5'; Table 2: 100 runs) for every (dx, tau); "
                    "non-dimensional T = t sqrt(g/H), P = p/(rho0 g H)",
     }

@@ -22,7 +22,7 @@ from .kernel import SUPPORT, exp_neg
 def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, nbr, cnt, h, g, rho0, c0, gamma,
                uw, vw, rhow, pw):
     """Fill uw, vw [m s-1], rhow [kg m-3], pw [Pa] of every wall particle from its fluid
-    neighbours within 3h (candidates: the Verlet list nbr[k, :cnt[k]], :mod:`solver.neighbours`)."""
+    neighbours within 3h (candidates: the Verlet list nbr[k, :cnt[k]], :mod:`solver.sph.neighbours`)."""
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)
     for i in prange(xw.shape[0]):

@@ -5,7 +5,7 @@ the neighbours j of every fluid particle i (``prange`` over i, writing only inde
 over j is branch-free and SIMD-vectorised (``JIT_PAIRS``: 4 partial sums per particle sum, in an
 order fixed by the particle's own list, so the result is deterministic and independent of the
 thread count; README "Speed"). Wall
-(dummy) particles enter with the state set by :mod:`solver.boundary`.
+(dummy) particles enter with the state set by :mod:`solver.sph.boundary`.
 
 Units: positions m, velocities m s-1, densities kg m-3, pressures Pa, masses kg (unit depth).
 """
@@ -90,7 +90,7 @@ def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
     drho [kg m-3 s-1] includes the diffusion term D_i (fluid and wall neighbours; wall densities carry the
     hydrostatic extrapolation); visc_rate[i] = max_j |h v_ij.x_ij / (r^2 + eta^2)|
     [m s-1] for the viscous time-step limit. The candidates j are the Verlet lists nbr[i, :cnt[i]]
-    (fluid) and nbrw[i, :cntw[i]] (wall) of :mod:`solver.neighbours`; only pairs with r < 3h enter.
+    (fluid) and nbrw[i, :cntw[i]] (wall) of :mod:`solver.sph.neighbours`; only pairs with r < 3h enter.
     """
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)

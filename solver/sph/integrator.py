@@ -68,7 +68,7 @@ def shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, 
 
     The sums run over fluid (masses m[j]) and wall neighbours (mass rhow[j] vol_w, volume vol_w)
     within 3h, the self term included (W_ii = 1 in the units where the W normalisation cancels);
-    candidates are the Verlet lists nbr[i, :cnt[i]] and nbrw[i, :cntw[i]] (:mod:`solver.neighbours`).
+    candidates are the Verlet lists nbr[i, :cnt[i]] and nbrw[i, :cntw[i]] (:mod:`solver.sph.neighbours`).
     """
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)

@@ -28,7 +28,7 @@ def exp_neg(q2):
 
     exp(-q2) = exp(-c_k) exp(s) with c_k = (k + 1/2)/8 the nearest table node (k = floor(8 q2)),
     s = c_k - q2 in (-1/16, 1/16], and exp(s) by its Taylor polynomial of degree 8 (remainder
-    < 1/16^9/9! = 4e-17). Measured 1.7 ms of 7.9 ms less in :func:`solver.equations.fluid_rates`
+    < 1/16^9/9! = 4e-17). Measured 1.7 ms of 7.9 ms less in :func:`solver.sph.equations.fluid_rates`
     at dx = 3 mm than math.exp (glibc), one thread. Out-of-range q2 clamps to the table (values for q2 >= 16 are wrong,
     callers only use q2 < 9 or mask the pair).
     """

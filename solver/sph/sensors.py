@@ -23,7 +23,7 @@ def sensor_readings(xs, ys, x, y, p, order, cell_start, x0, y0, inv_cell, ncx, n
     """Fill p_out[s] [Pa] by eq. (7) (NaN if no fluid particle) and n_out[s] (fluid particles in support).
 
     x, y, p need not be sorted: ``order`` and ``cell_start`` are their cell sort
-    (:func:`solver.neighbours.sort_by_cell`), the particles of cell c being order[cell_start[c]:cell_start[c+1]].
+    (:func:`solver.sph.neighbours.sort_by_cell`), the particles of cell c being order[cell_start[c]:cell_start[c+1]].
     """
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)

@@ -1,7 +1,7 @@
 """The time loop: drives the jitted kernels and returns the run as an ``xarray.Dataset`` (no disk I/O).
 
 One step n -> n+1: when a fluid particle has moved more than skin/2 since the last rebuild, sort
-the fluid by cell and rebuild the Verlet lists (:mod:`solver.neighbours`); pressure by eq. (4),
+the fluid by cell and rebuild the Verlet lists (:mod:`solver.sph.neighbours`); pressure by eq. (4),
 wall state (Adami extrapolation), every ``reinit_every`` steps the Shepard re-initialisation
 eq. (6), every ``sample_every`` steps the sensor readings eq. (7) (over the cell sort of the
 last rebuild), the force eq. (9) and the kinematics, then the rates eqs. (2), (3), (5),
