@@ -8,7 +8,7 @@
 # Config keys, the t_end rule and the rerun rule: config/README.md.
 from pathlib import Path
 
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 min_version("8.0")
 
@@ -19,9 +19,9 @@ configfile: "config/config.yaml"
 
 
 SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
-# clear one-line errors naming the key (also "1e-3" read as a string), defaults filled in
+# validated once, against the JSON schema generated from solver.config.PARAMETERS: clear one-line
+# errors naming the key (also "1e-3" read as a string), defaults filled in
 config.update(S.check_config(config, S.load_schema(SCHEMA)))
-validate(config, str(SCHEMA), set_default=False)
 
 
 report: "workflow/report/workflow.rst"
@@ -39,9 +39,9 @@ include: "workflow/rules/validation.smk"  # target `validation`, not in rule all
 
 
 rule all:
+    default_target: True
     input:
         STUDY_FILE,
         ANSWER_FILE,
         ANSWER_MD,
         FIGURES,
-    default_target: True

@@ -181,7 +181,7 @@ def test_slurm_profile_parses_and_dry_runs(wf):
     assert _job_counts(r.stdout)["simulate"] >= 10
     assert "cpus_per_task=4" in r.stdout
     # aggregation and plotting are local rules
-    for rule in ("aggregate", "fig_peaks_vs_distance", "fig_pressure_map"):
+    for rule in ("aggregate", "fig_study", "fig_pressure_map"):
         assert rule in (wf / "workflow/rules/common.smk").read_text().split("localrules:")[1]
 
 
@@ -350,8 +350,7 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
 
     assert _dry_run_jobs(wf, env) == {}
     pkg = tmp_path / "src" / "solver"
-    figures = {"fig_peaks_vs_distance", "fig_force_history", "fig_tau_sensitivity", "fig_dx_convergence",
-               "fig_pressure_map", "fig_answer"}
+    figures = {"fig_study", "fig_pressure_map", "fig_answer"}
     post = {"filter", "metrics", "aggregate", "answer"} | figures
     everything = {"warmup", "simulate"} | post
     seen = {}

@@ -4,10 +4,12 @@ rule aggregate:
         metrics=METRICS,
     output:
         STUDY_FILE,
+    log:
+        "logs/aggregate.log",
+    conda:
+        SOLVER_ENV
     params:
         run_dims=STUDY.run_dims,
         code=POST_HASH,
-    log:
-        "logs/aggregate.log",
     script:
         "../scripts/aggregate.py"

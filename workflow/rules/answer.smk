@@ -4,13 +4,14 @@ rule answer:
         STUDY_FILE,
     output:
         nc=ANSWER_FILE,
-        md=report(ANSWER_MD, caption="../report/answer_md.rst", category="Answer",
-                  labels={"figure": "answer.md"}),
+        md=report(ANSWER_MD, caption="../report/answer_md.rst", category="Answer", labels={"figure": "answer.md"}),
+    log:
+        "logs/answer.log",
+    conda:
+        SOLVER_ENV
     params:
         tau=STUDY.answer_tau,
         code=POST_HASH,
-    log:
-        "logs/answer.log",
     script:
         "../scripts/answer.py"
 
@@ -19,12 +20,18 @@ rule fig_answer:
     input:
         ANSWER_FILE,
     output:
-        report(f"{FIGURE_DIR}/answer.png", caption="../report/answer.rst", category="Answer",
-               labels={"figure": "peak force per phase vs L/H"}),
+        report(
+            f"{FIGURE_DIR}/answer.png",
+            caption="../report/answer.rst",
+            category="Answer",
+            labels={"figure": "peak force per phase vs L/H"},
+        ),
+    log:
+        "logs/figures/answer.log",
+    conda:
+        SOLVER_ENV
     params:
         dpi=config["figures"]["dpi"],
         code=PLOTS_HASH,
-    log:
-        "logs/figures/answer.log",
     script:
         "../scripts/plot_answer.py"

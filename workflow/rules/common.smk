@@ -13,10 +13,13 @@ POST_HASH = S.source_hash("post")
 PLOTS_HASH = S.source_hash("plots")
 
 NUMBA_CACHE = STUDY.numba_cache_dir  # config, else $NUMBA_CACHE_DIR, else .numba_cache
-# jobs inherit the cache folder through the environment (not a rule param: a param is a rerun
-# trigger, and the cache location must not re-run simulations); SLURM jobs re-parse this file
-os.environ["NUMBA_CACHE_DIR"] = os.path.abspath(NUMBA_CACHE)
+# jobs inherit the cache folder through the environment (not a param: params are rerun triggers,
+# and the cache location must not re-run simulations); SLURM jobs re-parse this file
+os.environ.update(NUMBA_CACHE_DIR=os.path.abspath(NUMBA_CACHE))  # set here, not required (no envvars:)
 FIGURE_TAU = S.format_value(STUDY.figure_tau)
+
+# the software of every rule, for --software-deployment-method conda (relative to workflow/rules/)
+SOLVER_ENV = "../envs/solver.yaml"
 
 # ---- path templates (the package knows none of them) ------------------------------------------
 WARMUP_FLAG = f"results/.warmup/solver-{SPH_HASH}.done"
@@ -29,7 +32,7 @@ ANSWER_FILE = "results/answer.nc"
 ANSWER_MD = "results/answer.md"
 FIGURE_DIR = "results/figures"
 VDIR = "results/validation"
-VRUN = VDIR + "/runs/dx~{vdx}/run.nc"
+VRUN = f"{VDIR}/runs/dx~{{vdx}}/run.nc"
 
 
 def _alternatives(names):
@@ -42,23 +45,32 @@ wildcard_constraints:
     group=_alternatives(S.group_file_name(g) for g in STUDY.groups),
 
 
+# the figures of rule fig_study, each a function of solver.plots.study over study.nc
+STUDY_FIGURES = ["peaks_vs_distance", "force_history", "tau_sensitivity", "dx_convergence"]
+
 FIGURES = [
-    f"{FIGURE_DIR}/peaks_vs_distance.png",
-    f"{FIGURE_DIR}/force_history.png",
-    f"{FIGURE_DIR}/tau_sensitivity.png",
-    f"{FIGURE_DIR}/dx_convergence.png",
+    *(f"{FIGURE_DIR}/{name}.png" for name in STUDY_FIGURES),
     f"{FIGURE_DIR}/answer.png",
     *(f"{FIGURE_DIR}/pressure_maps/{S.group_file_name(g)}.png" for g in STUDY.groups),
 ]
 
 METRICS = [METRICS_FILE.format(run=r, tau=t) for r in STUDY.run_ids for t in STUDY.tau_ids]
 
+
 localrules:
     aggregate,
     answer,
     fig_answer,
-    fig_peaks_vs_distance,
-    fig_force_history,
-    fig_tau_sensitivity,
-    fig_dx_convergence,
+    fig_study,
     fig_pressure_map,
+
+
+# ---- functions of the rule files (validation.smk) -----------------------------------------------
+def validation_run_file(vid):
+    """The run file of validation run ``vid``: the study's run with the same case, else its own."""
+    rid = VALIDATION.study_run(vid)
+    return RUN.format(run=rid) if rid is not None else VRUN.format(vdx=vid)
+
+
+def _vcategory(figure):
+    return dict(category="Validation", subcategory="dx = {vdx} m", labels={"figure": figure})

@@ -4,16 +4,18 @@ rule filter:
         run=RUN,
     output:
         FILTERED,
-    params:
-        taus=lambda w: [STUDY.tau_value(w.tau)],
-        code=POST_HASH,
+    log:
+        "logs/filter/{run}/tau~{tau}.log",
+    group:
+        "postprocess"
+    conda:
+        SOLVER_ENV
     threads: 1
     resources:
         runtime=20,
         mem_mb=4000,
-    group:
-        "postprocess"
-    log:
-        "logs/filter/{run}/tau~{tau}.log",
+    params:
+        taus=lambda w: [STUDY.tau_value(w.tau)],
+        code=POST_HASH,
     script:
         "../scripts/filter.py"

@@ -5,18 +5,20 @@ rule metrics:
         run=RUN,  # raw P1 readings for T_impact
     output:
         METRICS_FILE,
+    log:
+        "logs/metrics/{run}/tau~{tau}.log",
+    group:
+        "postprocess"
+    conda:
+        SOLVER_ENV
+    threads: 1
+    resources:
+        runtime=10,
+        mem_mb=2000,
     params:
         coords=lambda w: STUDY.run_values[w.run],
         tau=lambda w: STUDY.tau_value(w.tau),
         options=config["metrics"],
         code=POST_HASH,
-    threads: 1
-    resources:
-        runtime=10,
-        mem_mb=2000,
-    group:
-        "postprocess"
-    log:
-        "logs/metrics/{run}/tau~{tau}.log",
     script:
         "../scripts/metrics.py"

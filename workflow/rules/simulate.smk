@@ -5,16 +5,18 @@ rule simulate:
     output:
         run=RUN,
         case=RUN_CASE,
-    params:
-        case=lambda w: STUDY.nested_case(w.run),
-        solver=SPH_HASH,
-    threads: 1
-    resources:
-        runtime=lambda w, threads: S.runtime_minutes(STUDY.runs[w.run], threads),
-        mem_mb=lambda w: S.memory_mb(STUDY.runs[w.run]),
     log:
         "logs/simulate/{run}.log",
     benchmark:
         "results/runs/{run}/benchmark.tsv"
+    conda:
+        SOLVER_ENV
+    threads: 1
+    resources:
+        runtime=lambda w, threads: S.runtime_minutes(STUDY.runs[w.run], threads),
+        mem_mb=lambda w: S.memory_mb(STUDY.runs[w.run]),
+    params:
+        case=lambda w: STUDY.nested_case(w.run),
+        solver=SPH_HASH,
     script:
         "../scripts/simulate.py"

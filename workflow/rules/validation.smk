@@ -9,12 +9,6 @@ VALIDATION = S.Validation.from_config(config, STUDY)  # validated by the solver 
 VALIDATION_SNAPSHOTS = VALIDATION.snapshot_names()
 
 
-def validation_run_file(vid):
-    """The run file of validation run ``vid``: the study's run with the same case, else its own."""
-    rid = VALIDATION.study_run(vid)
-    return RUN.format(run=rid) if rid is not None else VRUN.format(vdx=vid)
-
-
 wildcard_constraints:
     vdx=_alternatives(VALIDATION.dx_ids),
 
@@ -24,14 +18,18 @@ localrules:
     validation_summary_figure,
 
 
-def _vcategory(figure):
-    return dict(category="Validation", subcategory="dx = {vdx} m", labels={"figure": figure})
-
-
 VALIDATION_OUTPUTS = [
-    *(f"{VDIR}/dx~{v}/{name}" for v in VALIDATION.dx_ids
-      for name in ("fig2_sensor_pressure.png", "fig3_force.png", "fig4_wall_pressure.png", "validation.csv",
-                   *VALIDATION_SNAPSHOTS)),
+    *(
+        f"{VDIR}/dx~{v}/{name}"
+        for v in VALIDATION.dx_ids
+        for name in (
+            "fig2_sensor_pressure.png",
+            "fig3_force.png",
+            "fig4_wall_pressure.png",
+            "validation.csv",
+            *VALIDATION_SNAPSHOTS,
+        )
+    ),
     f"{VDIR}/summary.nc",
     f"{VDIR}/summary.csv",
     f"{VDIR}/resolution_sensitivity.png",
@@ -49,20 +47,22 @@ rule validation_simulate:
         warmup=ancient(WARMUP_FLAG),
     output:
         run=VRUN,
-        case=VDIR + "/runs/dx~{vdx}/case.yaml",
-    params:
-        case=lambda w: VALIDATION.nested_case(w.vdx),
-        solver=SPH_HASH,
+        case=f"{VDIR}/runs/dx~{{vdx}}/case.yaml",
+    log:
+        "logs/validation/simulate/dx~{vdx}.log",
+    benchmark:
+        f"{VDIR}/runs/dx~{{vdx}}/benchmark.tsv"
+    wildcard_constraints:
+        vdx=_alternatives(VALIDATION.own_ids),
+    conda:
+        SOLVER_ENV
     threads: 1
     resources:
         runtime=lambda w, threads: S.runtime_minutes(VALIDATION.cases[w.vdx], threads),
         mem_mb=lambda w: S.memory_mb(VALIDATION.cases[w.vdx]),
-    wildcard_constraints:
-        vdx=_alternatives(VALIDATION.own_ids),
-    log:
-        "logs/validation/simulate/dx~{vdx}.log",
-    benchmark:
-        VDIR + "/runs/dx~{vdx}/benchmark.tsv"
+    params:
+        case=lambda w: VALIDATION.nested_case(w.vdx),
+        solver=SPH_HASH,
     script:
         "../scripts/simulate.py"
 
@@ -72,16 +72,18 @@ rule validation_filter:
     input:
         run=lambda w: validation_run_file(w.vdx),
     output:
-        VDIR + "/dx~{vdx}/filtered.nc",
-    params:
-        taus=VALIDATION.taus,
-        code=POST_HASH,
+        f"{VDIR}/dx~{{vdx}}/filtered.nc",
+    log:
+        "logs/validation/filter/dx~{vdx}.log",
+    conda:
+        SOLVER_ENV
     threads: 1
     resources:
         runtime=20,
         mem_mb=4000,
-    log:
-        "logs/validation/filter/dx~{vdx}.log",
+    params:
+        taus=VALIDATION.taus,
+        code=POST_HASH,
     script:
         "../scripts/filter.py"
 
@@ -93,25 +95,39 @@ rule validation_figures:
         filtered=f"{VDIR}/dx~{{vdx}}/filtered.nc",
         run=lambda w: validation_run_file(w.vdx),
     output:
-        fig2=report(f"{VDIR}/dx~{{vdx}}/fig2_sensor_pressure.png", caption="../report/validation_fig2.rst",
-                    **_vcategory("Fig. 2: P1-P4 vs experiment")),
-        fig3=report(f"{VDIR}/dx~{{vdx}}/fig3_force.png", caption="../report/validation_fig3.rst",
-                    **_vcategory("Fig. 3: force")),
-        fig4=report(f"{VDIR}/dx~{{vdx}}/fig4_wall_pressure.png", caption="../report/validation_fig4.rst",
-                    **_vcategory("Fig. 4: P(Y, T)")),
-        snapshots=[report(f"{VDIR}/dx~{{vdx}}/{name}", caption="../report/validation_snapshot.rst",
-                          **_vcategory(f"snapshot T = {T:g}"))
-                   for name, T in zip(VALIDATION_SNAPSHOTS, VALIDATION.snapshot_T())],
-    params:
-        tau=VALIDATION.figure_tau,
-        dpi=config["figures"]["dpi"],
-        code=PLOTS_HASH,
+        fig2=report(
+            f"{VDIR}/dx~{{vdx}}/fig2_sensor_pressure.png",
+            caption="../report/validation_fig2.rst",
+            **_vcategory("Fig. 2: P1-P4 vs experiment"),
+        ),
+        fig3=report(
+            f"{VDIR}/dx~{{vdx}}/fig3_force.png", caption="../report/validation_fig3.rst", **_vcategory("Fig. 3: force")
+        ),
+        fig4=report(
+            f"{VDIR}/dx~{{vdx}}/fig4_wall_pressure.png",
+            caption="../report/validation_fig4.rst",
+            **_vcategory("Fig. 4: P(Y, T)"),
+        ),
+        snapshots=[
+            report(
+                f"{VDIR}/dx~{{vdx}}/{name}",
+                caption="../report/validation_snapshot.rst",
+                **_vcategory(f"snapshot T = {T:g}"),
+            )
+            for name, T in zip(VALIDATION_SNAPSHOTS, VALIDATION.snapshot_T())
+        ],
+    log:
+        "logs/validation/figures/dx~{vdx}.log",
+    conda:
+        SOLVER_ENV
     threads: 1
     resources:
         runtime=20,
         mem_mb=4000,
-    log:
-        "logs/validation/figures/dx~{vdx}.log",
+    params:
+        tau=VALIDATION.figure_tau,
+        dpi=config["figures"]["dpi"],
+        code=PLOTS_HASH,
     script:
         "../scripts/plot_validation.py"
 
@@ -119,18 +135,20 @@ rule validation_figures:
 # The validation table of one dx at validation.figure_tau (python -m solver validate).
 rule validation_table:
     input:
-        filtered=VDIR + "/dx~{vdx}/filtered.nc",
+        filtered=f"{VDIR}/dx~{{vdx}}/filtered.nc",
     output:
-        VDIR + "/dx~{vdx}/validation.csv",
-    params:
-        tau=VALIDATION.figure_tau,
-        code=POST_HASH,
+        f"{VDIR}/dx~{{vdx}}/validation.csv",
+    log:
+        "logs/validation/table/dx~{vdx}.log",
+    conda:
+        SOLVER_ENV
     threads: 1
     resources:
         runtime=10,
         mem_mb=2000,
-    log:
-        "logs/validation/table/dx~{vdx}.log",
+    params:
+        tau=VALIDATION.figure_tau,
+        code=POST_HASH,
     script:
         "../scripts/validation_table.py"
 
@@ -141,15 +159,21 @@ rule validation_summary:
         filtered=[f"{VDIR}/dx~{v}/filtered.nc" for v in VALIDATION.dx_ids],
     output:
         nc=f"{VDIR}/summary.nc",
-        csv=report(f"{VDIR}/summary.csv", caption="../report/validation_summary_table.rst",
-                   category="Validation", subcategory="Resolution sensitivity",
-                   labels={"figure": "summary table"}),
+        csv=report(
+            f"{VDIR}/summary.csv",
+            caption="../report/validation_summary_table.rst",
+            category="Validation",
+            subcategory="Resolution sensitivity",
+            labels={"figure": "summary table"},
+        ),
+    log:
+        "logs/validation/summary.log",
+    conda:
+        SOLVER_ENV
     params:
         dx=[VALIDATION.dx_value(v) for v in VALIDATION.dx_ids],
         taus=VALIDATION.taus,
         code=POST_HASH,
-    log:
-        "logs/validation/summary.log",
     script:
         "../scripts/validation_summary.py"
 
@@ -158,14 +182,20 @@ rule validation_summary_figure:
     input:
         f"{VDIR}/summary.nc",
     output:
-        report(f"{VDIR}/resolution_sensitivity.png", caption="../report/validation_summary.rst",
-               category="Validation", subcategory="Resolution sensitivity",
-               labels={"figure": "metrics vs dx"}),
+        report(
+            f"{VDIR}/resolution_sensitivity.png",
+            caption="../report/validation_summary.rst",
+            category="Validation",
+            subcategory="Resolution sensitivity",
+            labels={"figure": "metrics vs dx"},
+        ),
+    log:
+        "logs/validation/summary_figure.log",
+    conda:
+        SOLVER_ENV
     params:
         dpi=config["figures"]["dpi"],
         code=PLOTS_HASH,
-    log:
-        "logs/validation/summary_figure.log",
     script:
         "../scripts/validation_summary_figure.py"
 
@@ -184,15 +214,22 @@ rule ensemble_compare:
     input:
         lambda w: [FILTERED.format(run=r, tau=FIGURE_TAU) for r in ENSEMBLE_VALIDATION[w.edx]],
     output:
-        nc=VDIR + "/ensemble_dx~{edx}.nc",
-        md=report(VDIR + "/ensemble_dx~{edx}.md", caption="../report/ensemble_validation.rst",
-                  category="Validation", subcategory="Ensemble", labels={"figure": "dx = {edx} m"}),
+        nc=f"{VDIR}/ensemble_dx~{{edx}}.nc",
+        md=report(
+            f"{VDIR}/ensemble_dx~{{edx}}.md",
+            caption="../report/ensemble_validation.rst",
+            category="Validation",
+            subcategory="Ensemble",
+            labels={"figure": "dx = {edx} m"},
+        ),
+    log:
+        "logs/validation/ensemble_dx~{edx}.log",
+    wildcard_constraints:
+        edx=_alternatives(ENSEMBLE_VALIDATION) or "none",
+    conda:
+        SOLVER_ENV
     params:
         tau=STUDY.figure_tau,
         code=POST_HASH,
-    wildcard_constraints:
-        edx=_alternatives(ENSEMBLE_VALIDATION) or "none",
-    log:
-        "logs/validation/ensemble_dx~{edx}.log",
     script:
         "../scripts/ensemble_compare.py"

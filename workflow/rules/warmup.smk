@@ -4,13 +4,15 @@
 rule warmup:
     output:
         WARMUP_FLAG,
-    params:
-        solver=SPH_HASH,
+    log:
+        "logs/warmup.log",
+    conda:
+        SOLVER_ENV
     threads: 1
     resources:
         runtime=15,
         mem_mb=2000,
-    log:
-        "logs/warmup.log",
+    params:
+        solver=SPH_HASH,
     script:
         "../scripts/warmup.py"

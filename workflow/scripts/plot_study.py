@@ -1,4 +1,4 @@
-"""One study figure (rules fig_*): solver.plots.study.<params.figure>."""
+"""One study figure (rules fig_study, fig_pressure_map): solver.plots.study.<params.figure>."""
 # ruff: noqa: F821  (snakemake is injected by Snakemake)
 from pathlib import Path
 
