@@ -168,10 +168,10 @@ def test_initial_jitter_is_reproducible_distinct_and_bounded():
     np.testing.assert_array_equal(a.xw, lattice.xw)  # the walls stay where they are
 
 
-def test_simd_sums_move_the_12mm_default_run_only_at_round_off(monkeypatch):
+def test_simd_sums_move_the_12mm_default_run_only_at_round_off(monkeypatch, default_run_12mm):
     """The pair loops keep SIMD partial sums (``JIT_PAIRS``: fastmath ``reassoc``), so a run is
     not bit-equal to one with sequential sums (nor to the runs before issue 12). The documented
-    bound (README "Speed"): the default case at dx = 12 mm to T = 8 with the same kernels
+    bound (docs/speed.md, "Identity"): the default case at dx = 12 mm to T = 8 with the same kernels
     recompiled without reassociation (sequential sums) takes the same number of steps (sample times equal to
     1e-6), has the same valid sensor readings, P and Phi agree to 1e-9 up to T = 2.5 (impact and run-up)
     and to 1e-3 over the whole run, and every scalar metric to 1e-3 relative (measured: 8e-13, 4e-5, 0)."""
@@ -182,7 +182,7 @@ def test_simd_sums_move_the_12mm_default_run_only_at_round_off(monkeypatch):
     from solver.sph._numba import JIT_PARALLEL
 
     case = Case.from_dict({"geometry": {"dx": 0.012}})
-    simd = simulate(case, progress=False)
+    simd = default_run_12mm  # the same case, shared with tests/test_regression.py
     sequential = dict(JIT_PARALLEL, cache=False)
     for module, name in ((equations, "fluid_rates"), (boundary, "wall_state"), (integrator, "shepard_density")):
         monkeypatch.setattr(module, name, njit(**sequential)(getattr(module, name).py_func))
