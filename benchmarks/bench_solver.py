@@ -13,16 +13,27 @@ process. ``--dx`` and ``--threads`` choose the rows; ``--t-end`` may be given pe
 (``--t-end 8 8 1 1``). Compile first (``python -m solver warmup``) so that no row pays the JIT.
 
     python benchmarks/bench_solver.py --mode rest sustained --dx 0.006 0.003 --threads 1 2
+
+``--json FILE`` keeps the rows; ``--markdown PAGE`` writes the table into PAGE between the
+markers ``<!-- speed:begin -->`` and ``<!-- speed:end -->`` (docs/speed.md), with the date, the
+commit and the command; ``--from-json FILE`` renders stored rows instead of measuring:
+
+    python benchmarks/bench_solver.py --from-json benchmarks/speed-2026-12-15.json --markdown docs/speed.md
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
 import resource
 import subprocess
 import sys
+from pathlib import Path
+
+HEADER = ("mode", "dx [mm]", "T_end", "fluid", "total", "threads", "steps", "list builds", "loop [s]",
+          "ms/step", "M particle-steps/s", "peak RSS [MiB]")
 
 
 def child(mode: str, dx: float, threads: int, steps: int, t_end: float) -> dict:
@@ -54,18 +65,79 @@ def main():
     ap.add_argument("--steps", type=int, default=300, help="steps of the rest mode")
     ap.add_argument("--t-end", type=float, nargs="+", default=[8.0],
                     help="T_end of the sustained mode: one value, or one per --dx")
-    ap.add_argument("--json", help="also write the rows to this JSON file")
+    ap.add_argument("--json", help="also write the rows (with date, commit, machine, command) to this JSON file")
+    ap.add_argument("--markdown", metavar="PAGE",
+                    help="write the table between <!-- speed:begin/end --> in this page (docs/speed.md)")
+    ap.add_argument("--from-json", metavar="FILE", help="render the rows of a --json file instead of measuring")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
         print(json.dumps(child(**json.loads(args.child))))
         return
+    if args.from_json:
+        meta = json.loads(Path(args.from_json).read_text())
+        rows = meta["rows"]
+        print(table(rows))
+    else:
+        rows = measure(args)
+        meta = dict(date=datetime.date.today().isoformat(), commit=_commit(), machine=_machine(),
+                    commands=["python benchmarks/bench_solver.py " + " ".join(sys.argv[1:])], rows=rows)
+    if args.json:
+        Path(args.json).write_text(json.dumps(meta, indent=1) + "\n")
+    if args.markdown:
+        write_markdown(Path(args.markdown), meta)
+
+
+def row_text(r: dict) -> str:
+    """One table row of a measured row."""
+    return (f"| {r['mode']} | {1e3 * r['dx']:g} | {r['t_end']:.3g} | {r['n_fluid']} | {r['n_total']} | "
+            f"{r['threads']} | {r['steps']} | {r['builds']} | {r['loop_s']:.1f} | "
+            f"{1e3 * r['loop_s'] / r['steps']:.2f} | {r['rate'] / 1e6:.2f} | {r['peak_mib']:.0f} |")
+
+
+def table(rows: list[dict]) -> str:
+    """The markdown table of the rows."""
+    return "\n".join(["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER), *map(row_text, rows)])
+
+
+def markdown_block(meta: dict) -> str:
+    """The generated block of docs/speed.md: provenance line, then the table."""
+    commands = "\n".join(meta["commands"])
+    return (f"Measured {meta['date']} at commit {meta['commit']} on {meta['machine']}, each row a fresh "
+            f"process:\n\n```bash\n{commands}\n```\n\n" + table(meta["rows"]))
+
+
+def write_markdown(page: Path, meta: dict) -> None:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from solver.study.docs import replace_block
+
+    page.write_text(replace_block(page.read_text(), "speed", markdown_block(meta)))
+    print(f"wrote the table into {page}", file=sys.stderr)
+
+
+def _commit() -> str:
+    r = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True,
+                       cwd=Path(__file__).resolve().parent)
+    return r.stdout.strip() or "unknown"
+
+
+def _machine() -> str:
+    import numba
+
+    model = "unknown CPU"
+    try:
+        model = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return f"{os.cpu_count()} cores ({model}), Numba {numba.__version__}"
+
+
+def measure(args) -> list[dict]:
+    """Every row in a fresh process, printed as it comes."""
     t_ends = args.t_end if len(args.t_end) == len(args.dx) else [args.t_end[0]] * len(args.dx)
     rows = []
-    hdr = ("mode", "dx [mm]", "T_end", "fluid", "total", "threads", "steps", "list builds", "loop [s]",
-           "ms/step", "M particle-steps/s", "peak RSS [MiB]")
-    print("| " + " | ".join(hdr) + " |")
-    print("|" + "---|" * len(hdr), flush=True)
+    print("| " + " | ".join(HEADER) + " |")
+    print("|" + "---|" * len(HEADER), flush=True)
     for mode in args.mode:
         for dx, t_end in zip(args.dx, t_ends):
             for threads in args.threads:
@@ -74,13 +146,8 @@ def main():
                                      capture_output=True, text=True, env=dict(os.environ))
                 r = json.loads(out.stdout.strip().splitlines()[-1])
                 rows.append(r)
-                print(f"| {mode} | {1e3 * dx:g} | {r['t_end']:.3g} | {r['n_fluid']} | {r['n_total']} | {threads} | "
-                      f"{r['steps']} | {r['builds']} | {r['loop_s']:.1f} | {1e3 * r['loop_s'] / r['steps']:.2f} | "
-                      f"{r['rate'] / 1e6:.2f} | {r['peak_mib']:.0f} |", flush=True)
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(rows, f, indent=1)
-
+                print(row_text(r), flush=True)
+    return rows
 
 if __name__ == "__main__":
     main()

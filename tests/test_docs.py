@@ -18,7 +18,7 @@ SOURCES = [p for d in ("solver", "tests", "benchmarks", "workflow") for p in sor
 #: ``solver.a.b`` not inside a longer name or a path
 DOTTED = re.compile(r"(?<![\w./])solver(?:\.[A-Za-z_]\w*)+")
 #: a path inside the repository (outputs under results/ are made by the workflow, not stored)
-PATH = re.compile(r"(?<![\w./~-])((?:solver|workflow|tests|benchmarks|config|docs|profiles)/[\w./-]*\w)")
+PATH = re.compile(r"(?<![\w./~-])((?:solver|workflow|tests|benchmarks|config|docs|profiles)/[\w./<>{}*,-]*[\w>}*])")
 #: a Sphinx cross-reference in a docstring
 ROLE = re.compile(r":(mod|func|class|data|attr|meth|obj):`~?([\w.]+)`")
 
@@ -60,7 +60,7 @@ def names_and_paths(text: str):
     for m in DOTTED.finditer(text):
         yield "name", m.group(0)
     for m in PATH.finditer(text):
-        if not any(c in m.group(1) for c in "*{<"):
+        if not any(c in m.group(1) for c in "*{<"):  # a pattern, not a path
             yield "path", m.group(1).rstrip(".")
 
 
@@ -117,3 +117,21 @@ def test_the_checks_catch_a_stale_name():
     assert stale("x", "see solver.neighbours.sort_by_cell and solver/filters.py") == [
         "x: solver.neighbours.sort_by_cell does not import", "x: solver/filters.py does not exist"]
     assert stale("x", "see solver.sph.neighbours.sort_by_cell and solver/post/filters.py") == []
+
+
+def test_speed_table_is_rendered_from_the_stored_rows():
+    """docs/speed.md's table is generated (``bench_solver.py --from-json ... --markdown``), not pasted."""
+    import importlib.util
+    import json
+
+    from solver.study.docs import replace_block
+
+    spec = importlib.util.spec_from_file_location("bench_solver", ROOT / "benchmarks" / "bench_solver.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    page = (ROOT / "docs" / "speed.md").read_text()
+    stored = sorted((ROOT / "benchmarks").glob("speed-*.json"))
+    assert stored, "no stored benchmark rows"
+    meta = json.loads(stored[-1].read_text())
+    assert replace_block(page, "speed", bench.markdown_block(meta)) == page, (
+        f"run: python benchmarks/bench_solver.py --from-json {stored[-1].relative_to(ROOT)} --markdown docs/speed.md")

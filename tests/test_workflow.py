@@ -56,7 +56,7 @@ def wf(tmp_path) -> Path:
 # schema
 # ---------------------------------------------------------------------------------------------
 def test_generated_files_in_sync_with_solver_parameters():
-    """The schema and the key tables of README.md and config/README.md are generated from
+    """The schema and the key tables of docs/configuration.md and config/README.md are generated from
     solver.config.PARAMETERS (workflow/scripts/make_schema.py); they must not drift."""
     r = subprocess.run([sys.executable, str(ROOT / "workflow" / "scripts" / "make_schema.py"), "--check"],
                        capture_output=True, text=True)
@@ -65,8 +65,8 @@ def test_generated_files_in_sync_with_solver_parameters():
 
     schema = yaml.safe_load((ROOT / SCHEMA_PATH).read_text())
     assert set(schema["properties"]["case"]["properties"]) == set(PARAMETERS)
-    readme = (ROOT / "README.md").read_text()
-    assert all(f"| `{name}` |" in readme for name in PARAMETERS)
+    table = (ROOT / "docs" / "configuration.md").read_text()
+    assert all(f"| `{name}` |" in table for name in PARAMETERS)
 
 
 def _leaves(schema, path=()):

@@ -4,7 +4,7 @@ Pair terms are small inlined functions (suffix ``_ij``); :func:`fluid_rates` gat
 the neighbours j of every fluid particle i (``prange`` over i, writing only index i). The loop
 over j is branch-free and SIMD-vectorised (``JIT_PAIRS``: 4 partial sums per particle sum, in an
 order fixed by the particle's own list, so the result is deterministic and independent of the
-thread count; README "Speed"). Wall
+thread count; docs/speed.md, "Identity"). Wall
 (dummy) particles enter with the state set by :mod:`solver.sph.boundary`.
 
 Units: positions m, velocities m s-1, densities kg m-3, pressures Pa, masses kg (unit depth).

@@ -86,7 +86,7 @@ def sensor_layout(case: Case, parts: geometry.Particles):
 
 
 def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
-    """Run one dam-break case and return the run dataset (see README, "Data model")."""
+    """Run one dam-break case and return the run dataset (docs/data-model.md, "Run file")."""
     ph, nu, so = case.physics, case.numerics, case.sensors
     parts = geometry.build(case)
     h, c0 = parts.h, case.c0

@@ -1,4 +1,4 @@
-"""Generated documentation: the key tables of README.md and config/README.md, from
+"""Generated documentation: the key tables of docs/configuration.md and config/README.md, from
 solver.config.PARAMETERS and the study schema (``workflow/scripts/make_schema.py`` writes them;
 a test fails when they drift)."""
 
@@ -31,7 +31,7 @@ def _allowed(p) -> str:
 
 
 def case_parameter_table(parameters: Mapping | None = None) -> str:
-    """Markdown table of every case parameter (README "Case configuration"), from PARAMETERS."""
+    """Markdown table of every case parameter (docs/configuration.md), from PARAMETERS."""
     params = dict(parameters if parameters is not None else _parameters())
     rows = ["| key | group | default | unit | allowed | description |", "|---|---|---|---|---|---|"]
     for name, p in params.items():

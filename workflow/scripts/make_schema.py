@@ -1,5 +1,5 @@
 """Write (or --check) the files generated from solver.config.PARAMETERS: the workflow's config
-schema and the key tables of README.md and config/README.md.
+schema and the key tables of docs/configuration.md and config/README.md.
 
     python workflow/scripts/make_schema.py           # regenerate
     python workflow/scripts/make_schema.py --check   # exit 1 when a file is out of date
@@ -18,10 +18,10 @@ SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 
 def generated(root: Path = ROOT) -> dict[Path, str]:
     """Every generated file -> its expected text."""
-    readme, config_readme = root / "README.md", root / "config" / "README.md"
+    configuration, config_readme = root / "docs" / "configuration.md", root / "config" / "README.md"
     return {
         root / "workflow" / "schemas" / "config.schema.yaml": schema_yaml(),
-        readme: replace_block(readme.read_text(), "parameters", case_parameter_table()),
+        configuration: replace_block(configuration.read_text(), "parameters", case_parameter_table()),
         config_readme: replace_block(config_readme.read_text(), "study-keys", study_key_table()),
     }
 
