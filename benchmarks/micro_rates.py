@@ -18,7 +18,7 @@ import numpy as np
 from solver.config import Case
 from solver.sph import boundary, eos, equations, geometry
 from solver.sph.kernel import SUPPORT
-from solver.sph.neighbours import SKIN_FACTOR, Grid, VerletLists
+from solver.sph.neighbours import SKIN_FACTOR, VerletLists
 
 numba.set_num_threads(int(sys.argv[1]) if len(sys.argv) > 1 else 1)
 skins = [float(a) for a in sys.argv[2:]] or [SKIN_FACTOR]
@@ -39,8 +39,7 @@ def best(f, reps=25):
 
 for sk in skins:
     skin = sk * h
-    grid = Grid(-P.n_layers * P.dx - 1e-9, -P.n_layers * P.dx - 1e-9, P.x_wall + P.n_layers * P.dx + 1e-9,
-                1.6, SUPPORT * h + skin, int(os.environ.get("REACH", 1)))
+    grid = geometry.tank_grid(P, 1.6, SUPPORT * h + skin, int(os.environ.get("REACH", 1)))
     ow, csw, _ = grid.sort(P.xw, P.yw)
     xw, yw, txw, tyw = P.xw[ow], P.yw[ow], P.txw[ow], P.tyw[ow]
     rng = np.random.default_rng(0)

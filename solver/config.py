@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import operator
 import re
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -144,6 +145,17 @@ GROUPS = {"geometry": Geometry, "physics": Physics, "numerics": Numerics, "senso
           "output": Output}
 
 
+#: bound name -> (its text, its test), in the order a range is written: lower bound first
+BOUNDS = {"exclusive_minimum": (">", operator.gt), "minimum": (">=", operator.ge),
+          "exclusive_maximum": ("<", operator.lt), "maximum": ("<=", operator.le)}
+
+
+def format_range(bounds: Mapping[str, float]) -> str:
+    """The one range text of a set of bounds (names of :data:`BOUNDS`): ``> 0 and <= 20``;
+    ``any`` without bounds."""
+    return " and ".join(f"{BOUNDS[k][0]} {bounds[k]:g}" for k in BOUNDS if k in bounds) or "any"
+
+
 @dataclass(frozen=True)
 class Param:
     """Schema entry of one configuration leaf."""
@@ -164,12 +176,16 @@ class Param:
     def dotted(self) -> str:
         return f"{self.group}.{self.name}"
 
+    def bounds(self) -> dict[str, float]:
+        """The bounds that are set, by name (:data:`BOUNDS`)."""
+        return {k: getattr(self, k) for k in BOUNDS if getattr(self, k) is not None}
+
+    def admits(self, value) -> bool:
+        """Whether ``value`` lies within every bound."""
+        return all(BOUNDS[k][1](value, bound) for k, bound in self.bounds().items())
+
     def range_text(self) -> str:
-        lo = (f"> {self.exclusive_minimum:g}" if self.exclusive_minimum is not None
-              else f">= {self.minimum:g}" if self.minimum is not None else "")
-        hi = (f"< {self.exclusive_maximum:g}" if self.exclusive_maximum is not None
-              else f"<= {self.maximum:g}" if self.maximum is not None else "")
-        return " and ".join(s for s in (lo, hi) if s) or "any"
+        return format_range(self.bounds())
 
 
 def _collect() -> dict[str, Param]:
@@ -215,10 +231,7 @@ def _check_number(p: Param, value, where: str, integer: bool):
         raise ConfigError(f"{where} must be an integer, got {value!r}")
     if not math.isfinite(value):
         raise ConfigError(f"{where} must be finite, got {value!r}")
-    ok = ((p.minimum is None or value >= p.minimum) and (p.maximum is None or value <= p.maximum)
-          and (p.exclusive_minimum is None or value > p.exclusive_minimum)
-          and (p.exclusive_maximum is None or value < p.exclusive_maximum))
-    if not ok:
+    if not p.admits(value):
         raise ConfigError(f"{where} = {value!r} is out of range: allowed {p.range_text()} [{p.unit}]")
     return int(value) if integer else float(value)
 

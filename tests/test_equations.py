@@ -35,8 +35,7 @@ def _state(wall_distance):
     rho = P.rho * (1 + rng.normal(0, 2e-3, n))
     ph = case.physics
     skin = SKIN_FACTOR * P.h
-    grid = Grid(-P.n_layers * P.dx - 1e-9, -P.n_layers * P.dx - 1e-9, P.x_wall + P.n_layers * P.dx + 1e-9,
-                1.0, SUPPORT * P.h + skin)
+    grid = geometry.tank_grid(P, 1.0, SUPPORT * P.h + skin)
     o, cs, out = grid.sort(x, y)
     ow, csw, outw = grid.sort(P.xw, P.yw)
     assert out == 0 and outw == 0

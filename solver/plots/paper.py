@@ -20,6 +20,7 @@ from matplotlib.patches import Rectangle
 from ..post.lobovsky import SENSORS
 from ..post.signals import T_axis as _T
 from ..post.signals import select_tau as _select_tau
+from ..post.signals import wall_Y
 from .base import figure, save
 
 #: Resolution of the paper-like figures [dots per inch] unless ``dpi`` is passed.
@@ -107,8 +108,7 @@ def wall_pressure_map_figure(filtered: xr.Dataset, path, *, tau=None, vmax=None,
     T = _T(ds)
     stride = max(1, int(math.ceil(T.size / max(int(max_columns), 1))))
     Pw = np.asarray(ds["P_on_wall"].transpose("y_wall", "time").values, dtype=float)[:, ::stride]
-    Y = np.asarray(ds["Y_on_wall"].values if "Y_on_wall" in ds.variables else
-                   ds["y_wall"].values / float(ds.attrs["column_height"]), dtype=float)
+    Y = wall_Y(ds)
     fig = figure(9, 4.5, dpi)
     ax = fig.subplots()
     if vmax is None:

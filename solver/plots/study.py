@@ -17,8 +17,8 @@ import numpy as np
 import xarray as xr
 from matplotlib.ticker import NullLocator
 
-from ..post.convergence import grid_convergence
-from ..post.signals import common_grid, median_tau, on_grid, select_tau
+from ..post.convergence import FLAG_TEXT, ORDER_RANGE, convergence_over_dx
+from ..post.signals import common_grid, median_tau, on_grid, select_tau, wall_Y
 from .base import figure as _figure
 from .base import save as _save
 
@@ -198,9 +198,6 @@ CONV_PANELS = (("Phi_max", r"largest force $\Phi_{max}$", PHI_LABEL),
                ("Phi_first_peak", r"first force peak", PHI_LABEL),
                ("P_corner_max", r"largest pressure on the wall", P_LABEL))
 
-_FLAG_TEXT = {1: "oscillatory", 2: "divergent", 3: "p out of [0.5, 4]", 4: "equal values", 5: "< 3 dx"}
-
-
 def dx_convergence(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) -> Path:
     """Peaks vs dx at one tau, one line per wall distance; with >= 3 dx the observed order p and
     the fine-grid GCI (Celik et al. 2008) per line where the sequence converges monotonically with
@@ -215,16 +212,17 @@ def dx_convergence(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) ->
     for ax, (var, title, ylabel) in zip(axes, CONV_PANELS):
         da = _median_members(s[var])[0]  # an ensemble: the members' median (member 0 alone where only it ran)
         extrapolations = []
+        conv = convergence_over_dx(da) if len(dx) >= 3 else None
         for k, (label, sel) in enumerate(_combos(da, ["wall_distance", *_other_dims(study)])):
             y = da.sel(sel).transpose("dx").values
             text = label
-            if len(dx) >= 3:
-                r = grid_convergence(dx, y)
+            if conv is not None:
+                r = {name: conv[name].sel(sel).item() for name in conv.data_vars}
                 if r["flag"] == 0:
                     text += f": p = {r['order']:.2f}, GCI = {100 * r['gci_fine']:.1f} %"
                     extrapolations.append((r["extrapolated"], k))
                 else:
-                    text += f": no order ({_FLAG_TEXT.get(r['flag'], 'n/a')})"
+                    text += f": no order ({FLAG_TEXT.get(r['flag'], 'n/a')})"
             ax.plot(dx * 1e3, y, marker=MARKERS[k % len(MARKERS)], color=f"C{k}", ms=4, label=text)
         ylim = ax.get_ylim()  # from the data only
         for value, k in extrapolations:
@@ -242,7 +240,7 @@ def dx_convergence(study: xr.Dataset, path, *, tau=None, dpi: int = 120, **_) ->
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.16), frameon=False)
     note = ("open markers at dx = 0: Richardson extrapolation (only for monotone convergence with "
-            "0.5 <= p <= 4; a triangle on the frame: off scale)" if len(dx) >= 3
+            f"{ORDER_RANGE[0]:g} <= p <= {ORDER_RANGE[1]:g}; a triangle on the frame: off scale)" if len(dx) >= 3
             else "observed order needs >= 3 dx")
     fig.suptitle(f"grid convergence ({_label('tau', tau)}); {note}", fontsize=9)
     return _save(fig, path, dpi)
@@ -262,8 +260,7 @@ def _wall_map(r, tau, dT):
         if "tau" in pw.dims:
             pw = pw.sel(tau=tau, method="nearest") if tau is not None else pw.isel(tau=0)
         T = np.asarray(ds["T"].values, dtype=float)
-        Yw = np.asarray(ds["Y_on_wall"].values if "Y_on_wall" in ds.coords else
-                        ds["y_wall"].values / float(ds.attrs["column_height"]), dtype=float)
+        Yw = wall_Y(ds)
         vals = np.asarray(pw.transpose("y_wall", "time").values, dtype=float)
     finally:
         if isinstance(r, (str, Path)):

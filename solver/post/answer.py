@@ -32,7 +32,7 @@ from typing import Sequence
 import numpy as np
 import xarray as xr
 
-from .convergence import FLAGS, grid_convergence
+from .convergence import FLAGS, convergence_over_dx
 from .phases import PHASES
 from .signals import select_tau
 
@@ -61,19 +61,8 @@ def _finest_stats(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.Data
 
 def _gci(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.DataArray]:
     med = da.median("member", skipna=True) if "member" in da.dims else da
-    h = med["dx"].values
-    other = [d for d in med.dims if d != "dx"]
-    stacked = med.transpose("dx", *other)
-    flat = stacked.values.reshape(h.size, -1)
-    gci = np.full(flat.shape[1], np.nan)
-    order = np.full(flat.shape[1], np.nan)
-    flag = np.zeros(flat.shape[1], "i1")
-    for j in range(flat.shape[1]):
-        r = grid_convergence(h, flat[:, j])
-        gci[j], order[j], flag[j] = r["gci_fine"], r["order"], r["flag"]
-    shape = [med.sizes[d] for d in other]
-    coords = {d: med[d] for d in other}
-    return tuple(xr.DataArray(a.reshape(shape), dims=other, coords=coords) for a in (gci, order, flag))
+    conv = convergence_over_dx(med)
+    return conv["gci_fine"], conv["order"], conv["flag"]
 
 
 def _extreme(L: np.ndarray, med: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[float, float, float, float]:

@@ -23,6 +23,9 @@ ORDER_RANGE = (0.5, 4.0)
 FLAGS = {0: "monotone_convergence", 1: "oscillatory", 2: "divergent", 3: "order_out_of_range",
          4: "zero_difference", 5: "fewer_than_3_dx"}
 FLAG_CODES = {v: k for k, v in FLAGS.items()}
+#: short text of each flag but monotone convergence, for legends (the one table of flag texts)
+FLAG_TEXT = {1: "oscillatory", 2: "divergent", 3: f"p out of [{ORDER_RANGE[0]:g}, {ORDER_RANGE[1]:g}]",
+             4: "equal values", 5: "< 3 dx"}
 
 
 def _order(r21: float, r32: float, ratio: float) -> float:
@@ -101,6 +104,25 @@ def grid_convergence(h: Sequence[float], f: Sequence[float], safety: float = 1.2
     return res
 
 
+def convergence_over_dx(da: xr.DataArray) -> xr.Dataset:
+    """:func:`grid_convergence` of ``da`` along its ``dx`` dimension at every index of its other
+    dimensions (the one loop over a dataset's dx, for study.nc, the answer and the figures):
+    ``order``, ``extrapolated``, ``gci_fine`` (float) and ``flag`` (int8, :data:`FLAGS`) on the
+    other dimensions, with their coordinates."""
+    others = [d for d in da.dims if d != "dx"]
+    h = da["dx"].values
+    flat = da.transpose("dx", *others).values.reshape(h.size, -1)
+    out = {k: np.full(flat.shape[1], np.nan) for k in ("order", "extrapolated", "gci_fine")}
+    out["flag"] = np.empty(flat.shape[1], dtype=np.int8)
+    for j in range(flat.shape[1]):
+        r = grid_convergence(h, flat[:, j])
+        for k in out:
+            out[k][j] = r[k]
+    shape = [da.sizes[d] for d in others]
+    return xr.Dataset({k: (others, v.reshape(shape)) for k, v in out.items()},
+                      coords={d: da[d] for d in others if d in da.coords})
+
+
 CONVERGENCE_VARIABLES = ("Phi_max", "Phi_first_peak", "P_corner_max", "Phi_impact_max", "Phi_runup_max",
                          "Phi_fallback_max")
 
@@ -116,27 +138,18 @@ def add_convergence(study: xr.Dataset, variables: Sequence[str] = CONVERGENCE_VA
             continue
         da = study[var]
         others = [d for d in da.dims if d != "dx"]
-        stacked = da.transpose("dx", *others).values.reshape(da.sizes["dx"], -1)
-        h = study["dx"].values
-        out = {k: np.full(stacked.shape[1], np.nan) for k in ("order", "extrapolated", "gci_fine")}
-        flag = np.empty(stacked.shape[1], dtype=np.int8)
-        for j in range(stacked.shape[1]):
-            r = grid_convergence(h, stacked[:, j])
-            for k in out:
-                out[k][j] = r[k]
-            flag[j] = r["flag"]
-        shape = [da.sizes[d] for d in others]
+        conv = convergence_over_dx(da)
         u = da.attrs.get("units", "1")
-        study[f"{var}_order"] = (others, out["order"].reshape(shape), {
+        study[f"{var}_order"] = (others, conv["order"].values, {
             "units": "1", "long_name": f"observed order of convergence of {var} in dx (three finest dx, "
             "Celik et al. 2008; NaN unless monotone and plausible, see the flag)"})
-        study[f"{var}_extrapolated"] = (others, out["extrapolated"].reshape(shape), {
+        study[f"{var}_extrapolated"] = (others, conv["extrapolated"].values, {
             "units": u, "long_name": f"Richardson extrapolation of {var} to dx -> 0"})
-        study[f"{var}_gci"] = (others, out["gci_fine"].reshape(shape), {
+        study[f"{var}_gci"] = (others, conv["gci_fine"].values, {
             "units": "1", "long_name": f"grid convergence index of {var} on the finest dx (relative, "
             "safety factor 1.25)"})
         lo, hi = ORDER_RANGE
-        study[f"{var}_convergence_flag"] = (others, flag.reshape(shape), {
+        study[f"{var}_convergence_flag"] = (others, conv["flag"].values, {
             "long_name": f"grid-convergence class of {var} over the three finest dx; order, GCI and "
             f"extrapolation are given only for monotone_convergence with {lo:g} <= p <= {hi:g}",
             "flag_values": np.array(sorted(FLAGS), dtype=np.int8),

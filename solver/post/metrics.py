@@ -20,6 +20,7 @@ from .signals import (
     nan_argmax,
     on_grid,
     select_tau,
+    wall_Y,
 )
 
 #: The forces of the per-phase metrics: eq. (9)'s sensor-array force and the pair force.
@@ -102,8 +103,7 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
         if np.isfinite(Pw).any():
             iy, it = np.unravel_index(int(np.nanargmax(Pw)), Pw.shape)
             corner = float(Pw[iy, it])
-            Yw = ds["Y_on_wall"].values if "Y_on_wall" in ds.coords else ds["y_wall"].values / float(
-                ds.attrs["column_height"])
+            Yw = wall_Y(ds)
             y_corner, t_corner = float(Yw[iy]), float(T[it])
 
     grid = common_grid(float(T[-1]), dT)
@@ -166,7 +166,7 @@ def _phase_metrics(ds, T, phi, T_imp, i_imp, scalar, drop, min_fraction) -> None
     pair force's overall maximum and first peak."""
     nan = float("nan")
     Pw = np.asarray(ds["P_on_wall"].transpose("y_wall", "time").values, dtype=float)
-    Yw = ds["Y_on_wall"].values if "Y_on_wall" in ds.coords else ds["y_wall"].values / float(ds.attrs["column_height"])
+    Yw = wall_Y(ds)
     Y_run = runup_height(Pw, Yw)
     bounds = phase_bounds(T, Y_run, T_imp)
     scalar("T_runup", bounds["runup"][0], "1", "start of the run-up phase: the run-up height first reaches "

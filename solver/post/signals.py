@@ -127,6 +127,14 @@ def T_axis(ds: xr.Dataset) -> np.ndarray:
     return np.asarray(ds["time"].values, dtype=float) * scale
 
 
+def wall_Y(ds: xr.Dataset) -> np.ndarray:
+    """Non-dimensional heights Y = y/H of the wall-array sensors: ``Y_on_wall``, else
+    ``y_wall`` / column_height."""
+    if "Y_on_wall" in ds.variables:
+        return np.asarray(ds["Y_on_wall"].values, dtype=float)
+    return np.asarray(ds["y_wall"].values, dtype=float) / float(ds.attrs["column_height"])
+
+
 # ---------------------------------------------------------------------------------------------
 # grids
 # ---------------------------------------------------------------------------------------------

@@ -1,7 +1,5 @@
 """Tait equation of state, eq. (4): p = c0^2 rho0 / gamma * ((rho/rho0)^gamma - 1)."""
 
-import math
-
 from ._numba import JIT, JIT_PARALLEL, njit, prange
 
 
@@ -39,9 +37,3 @@ def pressure_field(rho, rho0, c0, gamma, p):
     else:
         for i in prange(rho.shape[0]):
             p[i] = tait_pressure(rho[i], rho0, c0, gamma)
-
-
-@njit(**JIT)
-def sound_speed(rho, rho0, c0, gamma):
-    """Local speed of sound c = sqrt(dp/drho) [m s-1] of eq. (4)."""
-    return c0 * math.sqrt((rho / rho0) ** (gamma - 1.0))

@@ -96,3 +96,13 @@ def build(case: Case) -> Particles:
     return Particles(x=x, y=y, rho=rho, xw=xw, yw=yw, txw=txw, tyw=tyw, dx=dx, h=h,
                      mass=rho * dx * dx, vol_w=dx * dx, x_wall=x_wall, n_layers=n_l,
                      column_length=col_len, column_height=H)
+
+
+def tank_grid(parts: Particles, top: float, radius: float, reach: int = 1):
+    """The cell grid over the tank and its wall layers (1e-9 m of margin), from the bed layers up to
+    ``top`` [m], for neighbours within ``radius`` (:class:`solver.sph.neighbours.Grid`)."""
+    from .neighbours import Grid
+
+    n_l = parts.n_layers
+    return Grid(-n_l * parts.dx - 1e-9, -n_l * parts.dx - 1e-9, parts.x_wall + n_l * parts.dx + 1e-9,
+                top, radius, reach)

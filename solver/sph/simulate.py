@@ -22,7 +22,7 @@ import xarray as xr
 from ..config import Case
 from . import boundary, eos, equations, geometry, integrator, sensors, wallforce
 from .kernel import SUPPORT
-from .neighbours import SKIN_FACTOR, Grid, VerletLists
+from .neighbours import SKIN_FACTOR, VerletLists
 from .runfile import run_dataset as _dataset
 
 
@@ -94,11 +94,9 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     rho0, gam, g = ph.rho0, ph.gamma, ph.g
     delta_w = ph.delta * ph.delta_wall_weight
     k_hydro = ph.delta_hydrostatic * rho0 * g / (c0 * c0)  # drho_H of a pair = k_hydro (y_i - y_j)
-    n_l = parts.n_layers
     top = 2.0 * case.geometry.tank_height
     skin = SKIN_FACTOR * h
-    grid = Grid(-n_l * parts.dx - 1e-9, -n_l * parts.dx - 1e-9, parts.x_wall + n_l * parts.dx + 1e-9,
-                top, SUPPORT * h + skin)
+    grid = geometry.tank_grid(parts, top, SUPPORT * h + skin)
     ga = grid.args
 
     # wall particles: static, sorted once

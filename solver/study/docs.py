@@ -17,25 +17,12 @@ def _cell(value) -> str:
     return str(value).replace("|", "\\|")
 
 
-def _allowed(p) -> str:
-    parts = []
-    if p.minimum is not None:
-        parts.append(f">= {p.minimum:g}")
-    if p.exclusive_minimum is not None:
-        parts.append(f"> {p.exclusive_minimum:g}")
-    if p.maximum is not None:
-        parts.append(f"<= {p.maximum:g}")
-    if p.exclusive_maximum is not None:
-        parts.append(f"< {p.exclusive_maximum:g}")
-    return " and ".join(parts)
-
-
 def case_parameter_table(parameters: Mapping | None = None) -> str:
     """Markdown table of every case parameter (docs/configuration.md), from PARAMETERS."""
     params = dict(parameters if parameters is not None else _parameters())
     rows = ["| key | group | default | unit | allowed | description |", "|---|---|---|---|---|---|"]
     for name, p in params.items():
-        rows.append(f"| `{name}` | {p.group} | {_cell(p.default)} | {p.unit} | {_allowed(p)} | "
+        rows.append(f"| `{name}` | {p.group} | {_cell(p.default)} | {p.unit} | {p.range_text()} | "
                     f"{_cell(p.description)} |")
     return "\n".join(rows)
 

@@ -1,8 +1,8 @@
 """The study config's JSON schema (generated from solver.config.PARAMETERS) and its checks.
 
 ``workflow/scripts/make_schema.py`` writes :func:`schema_yaml` to the workflow's schema file; the
-Snakefile calls :func:`check_config` (one-line messages naming the key) before Snakemake's own
-``validate``.
+Snakefile validates the config once, with :func:`check_config` (one-line messages naming the key,
+defaults filled in).
 """
 
 from __future__ import annotations
@@ -26,16 +26,15 @@ def _parameters():
     return PARAMETERS
 
 
+#: JSON-schema keyword of each bound of solver.config.BOUNDS, in the schema file's order
+JSON_BOUNDS = {"minimum": "minimum", "maximum": "maximum", "exclusive_minimum": "exclusiveMinimum",
+               "exclusive_maximum": "exclusiveMaximum"}
+
+
 def _number_schema(p, *, integer: bool) -> dict:
     s: dict[str, Any] = {"type": "integer" if integer else "number"}
-    if p.minimum is not None:
-        s["minimum"] = p.minimum
-    if p.maximum is not None:
-        s["maximum"] = p.maximum
-    if p.exclusive_minimum is not None:
-        s["exclusiveMinimum"] = p.exclusive_minimum
-    if p.exclusive_maximum is not None:
-        s["exclusiveMaximum"] = p.exclusive_maximum
+    bounds = p.bounds()
+    s.update({key: bounds[name] for name, key in JSON_BOUNDS.items() if name in bounds})
     return s
 
 
@@ -323,8 +322,9 @@ def _message(err, schema) -> str:
                     f"numbers without a decimal point (like 1e-3) as text; write 1.0e-3{info}")
         return f"config key '{where}' must be of type {want}, got {type(val).__name__} {val!r}{info}"
     if err.validator in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
-        op = {"minimum": ">=", "maximum": "<=", "exclusiveMinimum": ">",
-              "exclusiveMaximum": "<"}[err.validator]
+        from solver.config import BOUNDS
+
+        op = BOUNDS[next(name for name, key in JSON_BOUNDS.items() if key == err.validator)][0]
         return (f"config key '{where}' = {val!r} is out of range: must be {op} {err.validator_value}"
                 f"{info}")
     if err.validator == "minItems":

@@ -227,9 +227,6 @@ class Study:
         """config numba_cache_dir, else $NUMBA_CACHE_DIR, else '.numba_cache'."""
         return self.config.get("numba_cache_dir") or os.environ.get("NUMBA_CACHE_DIR") or ".numba_cache"
 
-    def max_t_end(self) -> float:
-        return max(float(c.get("t_end", 8.0)) for c in self.runs.values())
-
 
 def _check_ensemble(base: Mapping, sweep: Mapping, members: int) -> None:
     """An ensemble needs a jitter (else its members are identical) and owns the seed."""
