@@ -7,6 +7,10 @@ every scalar metric at tau = 4 ms. The bound is the one documented for round-off
 the same steps and valid readings, P, Phi and Phi_pair within 1e-9 up to T = 2.5 and within 1e-3
 over the run, every scalar metric within 1e-3 relative.
 
+Bit-equality is not expected, and not tested: the same kernels compiled fresh and loaded from
+Numba's cache differ in the last bits (measured: the reference is reproduced bit for bit with a
+cold NUMBA_CACHE_DIR, and differs by up to 3.8e-5 in P after T = 5 with a warm one).
+
 When the numerics change on purpose (a new boundary treatment, another default), this test
 fails by design: regenerate the reference with the one command
 

@@ -20,6 +20,40 @@ def test_resource_estimates_scale():
     assert S.memory_mb(fine) > S.memory_mb(coarse) >= 1000
 
 
+#: The paper case (dx = 3 mm, the Lobovsky tank, T = 0 -> 8) as measured by
+#: benchmarks/bench_solver.py on 2026-12-15 (docs/speed.md; benchmarks/speed-2026-12-15.json):
+#: 20 000 fluid + 6 180 wall particles, 50 093 steps, time loop 471.5 s on 1 thread, 268.1 s on 2.
+PAPER_CASE = {"dx": 0.003, "wall_distance": 1.01, "t_end": 8.0}
+MEASURED = {"fluid": 20000, "particles": 26180, "steps": 50093, "loop_s": {1: 471.5, 2: 268.1}}
+
+
+def test_cost_estimate_counts_the_particles_and_steps_the_solver_ran():
+    """Against the recorded measurement (not a new run): the particle count with its 4 wall layers
+    exactly, the steps within 5 %."""
+    c = S.cost_estimate(PAPER_CASE)
+    assert (c["fluid"], c["particles"], c["layers"]) == (MEASURED["fluid"], MEASURED["particles"], 4)
+    assert c["steps"] == pytest.approx(MEASURED["steps"], rel=0.05)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_runtime_estimate_of_the_paper_case_within_2x_of_the_measured_loop(threads):
+    """The cost model of study/jobs.py is fitted to the benchmark; its estimate for the 3 mm paper
+    case is checked against the loop times recorded in docs/speed.md (measured 2026-12-15, this
+    project's 2-core VM), not against a timing taken by the test."""
+    from solver.study.jobs import runtime_seconds
+
+    estimate = runtime_seconds(PAPER_CASE, threads)
+    measured = MEASURED["loop_s"][threads]
+    assert measured / 2 <= estimate <= 2 * measured
+    # the request covers the estimate (3x + 10 min)
+    assert S.runtime_minutes(PAPER_CASE, threads) * 60 >= 3 * estimate
+
+
+def test_memory_request_covers_the_measured_peak():
+    """The paper case peaked at 432 MiB (docs/speed.md); the request is above it."""
+    assert S.memory_mb(PAPER_CASE) >= 432 * 1.048576
+
+
 def _copy_package(tmp_path, monkeypatch):
     import shutil
 

@@ -23,8 +23,9 @@ set-threads:
   simulate: 4
   validation_simulate: 4
 
-# Per-rule requests. simulate's runtime and mem_mb come from the rule (estimates that scale with
-# dx^-3 and t_end: solver.study.runtime_minutes / memory_mb); override here if needed.
+# Per-rule requests. simulate's runtime and mem_mb come from the rule (the cost model fitted to the
+# benchmark: fluid particle-steps and wall-array readings, solver.study.runtime_minutes / memory_mb,
+# docs/cluster.md); override here if needed.
 set-resources:
   warmup:
     cpus_per_task: 1

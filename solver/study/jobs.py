@@ -34,9 +34,28 @@ LAYERS = {
 }
 
 
-#: Measured throughput of the solver, 1 thread (2-core dev machine, dx = 0.012 m: 1.98e6)
-#: [particle-steps per second and thread].
-PARTICLE_STEPS_PER_S = 2.0e6
+# ---- cost model, fitted to the benchmark (docs/speed.md, measured 2026-12-15; docs/cluster.md) ----
+#: Fluid particle-steps per second on one thread over a whole run: the paper case (dx = 3 mm,
+#: T = 0 -> 8: 20 000 fluid particles x 50 093 steps in 471.5 s). The wall particles get no weight:
+#: a least-squares fit of ms/step = a n_fluid + b n_wall over the sustained rows at 6, 3, 2, 1.5 mm
+#: gives b < 0 (the fluid pair loops are 78 % of a step), while per fluid particle-step one thread
+#: is linear within 9 % over those dx.
+FLUID_STEPS_PER_S = 2.125e6
+#: Speed-up of each thread beyond the first: 1 -> 2 threads 471.5 s -> 268.1 s (1.76x) in the paper
+#: case; more threads are an extrapolation.
+THREAD_EFFICIENCY = 0.76
+#: Steps per estimated step: dt is set by the largest local sound speed c0 (rho_max/rho0)^3 > c0
+#: (and the force limit): 50 093 measured / 48 120 from c0 in the paper case (12 mm: 12 666 / 12 033).
+STEP_FACTOR = 1.04
+#: Peak memory [MB] of a run: the process (interpreter, numpy, Numba, xarray: ~200 MiB at 8 000
+#: particles from rest), per particle (206 -> 287 MiB from 8 104 to 92 324 particles) and per
+#: wall-array reading kept until the end (p and n per sensor and sample, and the run file's copies:
+#: 432 - 223 MiB for 500 sensors x 10 019 samples at 3 mm to T = 8).
+MEMORY_BASE_MB = 210.0
+MEMORY_PER_PARTICLE_MB = 1.0e-3
+MEMORY_PER_READING_MB = 44e-6
+#: Kernel support radius in units of h (SUPPORT of solver.sph.kernel): the wall has ceil(3 h/dx) layers.
+_SUPPORT = 3.0
 
 
 def _case_value(case: Mapping, key: str):
@@ -45,35 +64,47 @@ def _case_value(case: Mapping, key: str):
 
 
 def cost_estimate(case: Mapping) -> dict[str, float]:
-    """Rough particle count, step count and sample count of a run (flat case, SI units)."""
+    """Particle counts, steps and samples of a run (flat case, SI units), as the solver builds it:
+    dx fitted to the column height, ceil(3 h/dx) wall layers under the bed and beside the walls,
+    dt from the sound speed c0 and the CFL number (times :data:`STEP_FACTOR`)."""
     g = float(_case_value(case, "g"))
     H = float(_case_value(case, "column_height"))
-    dx = float(_case_value(case, "dx"))
-    n_fluid = float(_case_value(case, "column_length")) * H / dx ** 2
-    tank = float(_case_value(case, "column_length")) + float(_case_value(case, "wall_distance"))
-    n_wall_particles = 3 * (tank + 2 * float(_case_value(case, "tank_height"))) / dx
+    dx = H / max(round(H / float(_case_value(case, "dx"))), 1)
+    n_cols = max(round(float(_case_value(case, "column_length")) / dx), 1)
+    n_fluid = n_cols * round(H / dx)
+    n_bed = max(round((n_cols * dx + float(_case_value(case, "wall_distance"))) / dx), n_cols)
+    n_side = max(round(float(_case_value(case, "tank_height")) / dx), 1)
+    layers = math.ceil(_SUPPORT * float(_case_value(case, "h_factor")) - 1e-9)
+    n_wall = layers * (n_bed + 2 * n_side + 2 * layers)
     c0 = float(_case_value(case, "c0_factor")) * math.sqrt(2 * g * H)
     dt = float(_case_value(case, "cfl")) * float(_case_value(case, "h_factor")) * dx / c0
     t_end = float(_case_value(case, "t_end")) * math.sqrt(H / g)
-    n_steps = t_end / dt
+    n_steps = STEP_FACTOR * t_end / dt
     n_samples = n_steps / float(_case_value(case, "sample_every"))
-    n_y_wall = float(_case_value(case, "tank_height")) / dx
-    return {"particles": n_fluid + n_wall_particles, "steps": n_steps, "samples": n_samples,
-            "y_wall": n_y_wall}
+    return {"fluid": float(n_fluid), "wall": float(n_wall), "layers": float(layers),
+            "particles": float(n_fluid + n_wall), "steps": n_steps, "samples": n_samples,
+            "y_wall": float(n_side)}
+
+
+def runtime_seconds(case: Mapping, threads: int = 1) -> float:
+    """Estimated wall time [s] of the time loop of one simulation on ``threads`` threads."""
+    c = cost_estimate(case)
+    speed = FLUID_STEPS_PER_S * (1 + THREAD_EFFICIENCY * (max(int(threads), 1) - 1))
+    return c["fluid"] * c["steps"] / speed
 
 
 def runtime_minutes(case: Mapping, threads: int = 1) -> int:
-    """SLURM runtime request [min] of one simulation: 3x the estimate (parallel efficiency 0.7
-    per extra thread) + 10 min."""
-    c = cost_estimate(case)
-    speed = PARTICLE_STEPS_PER_S * (1 + 0.7 * (max(int(threads), 1) - 1))
-    return int(math.ceil(3 * c["particles"] * c["steps"] / speed / 60 + 10))
+    """SLURM runtime request [min] of one simulation: 3x :func:`runtime_seconds` (another node,
+    a busy node) + 10 min."""
+    return int(math.ceil(3 * runtime_seconds(case, threads) / 60 + 10))
 
 
 def memory_mb(case: Mapping) -> int:
-    """Memory request [MB] of one simulation: wall-array time series (p, n, P and copies) + 1 GB."""
+    """SLURM memory request [MB] of one simulation: 1000 MB for the process and twice the
+    size-dependent part of the fitted peak (particles, wall-array readings)."""
     c = cost_estimate(case)
-    return int(math.ceil(1000 + 6 * 8 * c["y_wall"] * c["samples"] / 1e6))
+    grows = MEMORY_PER_PARTICLE_MB * c["particles"] + MEMORY_PER_READING_MB * c["y_wall"] * c["samples"]
+    return int(math.ceil(1000 + 2 * grows))
 
 
 @contextlib.contextmanager
