@@ -1,11 +1,10 @@
 import os
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 os.environ.setdefault("NUMBA_CACHE_DIR", str(ROOT / ".numba_cache"))
-
-
-import pytest  # noqa: E402
 
 
 @pytest.fixture(scope="session")

@@ -1,5 +1,4 @@
 """All per-run metrics -> results/study.nc (rule aggregate): solver.post.aggregate.aggregate."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 from solver.io import open_dataset, write_dataset
 from solver.post.aggregate import aggregate
 from solver.study import redirect_output

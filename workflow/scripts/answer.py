@@ -1,5 +1,4 @@
 """results/study.nc -> results/answer.nc and results/answer.md (rule answer): solver.post.answer."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 from solver.io import open_dataset, write_dataset, write_text
 from solver.post.answer import build_answer
 from solver.post.answer_md import answer_markdown

@@ -1,6 +1,5 @@
 """Ensemble members of the Lobovsky case vs the experiment's scatter (rule ensemble_compare):
 solver.post.ensemble.compare."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 from solver.io import open_dataset, write_dataset, write_text
 from solver.post.ensemble import compare, compare_markdown
 from solver.study import redirect_output

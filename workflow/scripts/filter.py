@@ -1,6 +1,5 @@
 """Time filter eq. (8) of one run at its tau values (rules filter, validation_filter):
 python -m solver filter RUN --tau S [S ...] --output FILTERED."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 import sys
 
 from solver.cli import main

@@ -1,5 +1,4 @@
 """Per-run metrics of one filtered run at one tau (rule metrics): solver.post.metrics.run_metrics."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 from solver.io import open_dataset, write_dataset
 from solver.post.metrics import run_metrics
 from solver.study import redirect_output

@@ -1,5 +1,4 @@
 """The headline figure from results/answer.nc (rule fig_answer): solver.plots.answer.answer_figure."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 from solver.io import open_dataset
 from solver.plots.answer import answer_figure
 from solver.study import redirect_output

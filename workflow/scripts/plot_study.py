@@ -1,5 +1,4 @@
 """One study figure (rules fig_study, fig_pressure_map): solver.plots.study.<params.figure>."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 from pathlib import Path
 
 from solver.io import open_dataset

@@ -1,5 +1,4 @@
 """Paper Figs. 2-9 of one validation run (rule validation_figures): solver.plots.paper.paper_figures."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 from solver.io import open_dataset
 from solver.plots.paper import paper_figures
 from solver.post.lobovsky import load_experiment, load_sensor2_band

@@ -1,5 +1,4 @@
 """One simulation (rules simulate, validation_simulate): write the run's case YAML, run the solver."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 import os
 import sys
 

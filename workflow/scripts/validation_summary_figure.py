@@ -1,6 +1,5 @@
 """Validation metrics versus dx (rule validation_summary_figure):
 solver.plots.validation.resolution_sensitivity."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 from solver.io import open_dataset
 from solver.plots.validation import resolution_sensitivity
 from solver.study import redirect_output

@@ -1,6 +1,5 @@
 """Validation table of one run against Lobovsky et al. (2014) (rule validation_table):
 python -m solver validate FILTERED --tau S --output TABLE.csv."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 import sys
 
 from solver.cli import main

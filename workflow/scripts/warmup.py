@@ -1,5 +1,4 @@
 """Compile the Numba kernels once into the project-local cache (rule warmup)."""
-# ruff: noqa: F821  (snakemake is injected by Snakemake)
 import sys
 
 from solver.cli import main
