@@ -56,7 +56,7 @@ def wf(tmp_path) -> Path:
 # schema
 # ---------------------------------------------------------------------------------------------
 def test_generated_files_in_sync_with_solver_parameters():
-    """The schema and the key tables of README.md and config/README.md are generated from
+    """The schema and the key tables of docs/configuration.md and config/README.md are generated from
     solver.config.PARAMETERS (workflow/scripts/make_schema.py); they must not drift."""
     r = subprocess.run([sys.executable, str(ROOT / "workflow" / "scripts" / "make_schema.py"), "--check"],
                        capture_output=True, text=True)
@@ -65,8 +65,8 @@ def test_generated_files_in_sync_with_solver_parameters():
 
     schema = yaml.safe_load((ROOT / SCHEMA_PATH).read_text())
     assert set(schema["properties"]["case"]["properties"]) == set(PARAMETERS)
-    readme = (ROOT / "README.md").read_text()
-    assert all(f"| `{name}` |" in readme for name in PARAMETERS)
+    table = (ROOT / "docs" / "configuration.md").read_text()
+    assert all(f"| `{name}` |" in table for name in PARAMETERS)
 
 
 def _leaves(schema, path=()):
@@ -181,7 +181,7 @@ def test_slurm_profile_parses_and_dry_runs(wf):
     assert _job_counts(r.stdout)["simulate"] >= 10
     assert "cpus_per_task=4" in r.stdout
     # aggregation and plotting are local rules
-    for rule in ("aggregate", "fig_peaks_vs_distance", "fig_pressure_map"):
+    for rule in ("aggregate", "fig_study", "fig_pressure_map"):
         assert rule in (wf / "workflow/rules/common.smk").read_text().split("localrules:")[1]
 
 
@@ -350,8 +350,7 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
 
     assert _dry_run_jobs(wf, env) == {}
     pkg = tmp_path / "src" / "solver"
-    figures = {"fig_peaks_vs_distance", "fig_force_history", "fig_tau_sensitivity", "fig_dx_convergence",
-               "fig_pressure_map", "fig_answer"}
+    figures = {"fig_study", "fig_pressure_map", "fig_answer"}
     post = {"filter", "metrics", "aggregate", "answer"} | figures
     everything = {"warmup", "simulate"} | post
     seen = {}

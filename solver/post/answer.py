@@ -21,7 +21,7 @@ and ``Phi_max``), along ``wall_distance`` (and L/H):
 * ``dominant_phase``: the phase whose force peak is largest at each distance, and
   ``phase_change_distance``: where it changes (the "qualitative change" the paper asks about).
 
-Numpy/xarray only; :func:`answer_markdown` writes the same in sentences and a table.
+Numpy/xarray only; :func:`solver.post.answer_md.answer_markdown` writes the same in sentences and a table.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from typing import Sequence
 import numpy as np
 import xarray as xr
 
-from .convergence import FLAGS, grid_convergence
+from .convergence import FLAGS, convergence_over_dx
 from .phases import PHASES
 from .signals import select_tau
 
@@ -61,19 +61,8 @@ def _finest_stats(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.Data
 
 def _gci(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.DataArray]:
     med = da.median("member", skipna=True) if "member" in da.dims else da
-    h = med["dx"].values
-    other = [d for d in med.dims if d != "dx"]
-    stacked = med.transpose("dx", *other)
-    flat = stacked.values.reshape(h.size, -1)
-    gci = np.full(flat.shape[1], np.nan)
-    order = np.full(flat.shape[1], np.nan)
-    flag = np.zeros(flat.shape[1], "i1")
-    for j in range(flat.shape[1]):
-        r = grid_convergence(h, flat[:, j])
-        gci[j], order[j], flag[j] = r["gci_fine"], r["order"], r["flag"]
-    shape = [med.sizes[d] for d in other]
-    coords = {d: med[d] for d in other}
-    return tuple(xr.DataArray(a.reshape(shape), dims=other, coords=coords) for a in (gci, order, flag))
+    conv = convergence_over_dx(med)
+    return conv["gci_fine"], conv["order"], conv["flag"]
 
 
 def _extreme(L: np.ndarray, med: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[float, float, float, float]:

@@ -1,7 +1,7 @@
 """The time loop: drives the jitted kernels and returns the run as an ``xarray.Dataset`` (no disk I/O).
 
 One step n -> n+1: when a fluid particle has moved more than skin/2 since the last rebuild, sort
-the fluid by cell and rebuild the Verlet lists (:mod:`solver.neighbours`); pressure by eq. (4),
+the fluid by cell and rebuild the Verlet lists (:mod:`solver.sph.neighbours`); pressure by eq. (4),
 wall state (Adami extrapolation), every ``reinit_every`` steps the Shepard re-initialisation
 eq. (6), every ``sample_every`` steps the sensor readings eq. (7) (over the cell sort of the
 last rebuild), the force eq. (9) and the kinematics, then the rates eqs. (2), (3), (5),
@@ -22,7 +22,7 @@ import xarray as xr
 from ..config import Case
 from . import boundary, eos, equations, geometry, integrator, sensors, wallforce
 from .kernel import SUPPORT
-from .neighbours import SKIN_FACTOR, Grid, VerletLists
+from .neighbours import SKIN_FACTOR, VerletLists
 from .runfile import run_dataset as _dataset
 
 
@@ -86,7 +86,7 @@ def sensor_layout(case: Case, parts: geometry.Particles):
 
 
 def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
-    """Run one dam-break case and return the run dataset (see README, "Data model")."""
+    """Run one dam-break case and return the run dataset (docs/data-model.md, "Run file")."""
     ph, nu, so = case.physics, case.numerics, case.sensors
     parts = geometry.build(case)
     h, c0 = parts.h, case.c0
@@ -94,11 +94,9 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     rho0, gam, g = ph.rho0, ph.gamma, ph.g
     delta_w = ph.delta * ph.delta_wall_weight
     k_hydro = ph.delta_hydrostatic * rho0 * g / (c0 * c0)  # drho_H of a pair = k_hydro (y_i - y_j)
-    n_l = parts.n_layers
     top = 2.0 * case.geometry.tank_height
     skin = SKIN_FACTOR * h
-    grid = Grid(-n_l * parts.dx - 1e-9, -n_l * parts.dx - 1e-9, parts.x_wall + n_l * parts.dx + 1e-9,
-                top, SUPPORT * h + skin)
+    grid = geometry.tank_grid(parts, top, SUPPORT * h + skin)
     ga = grid.args
 
     # wall particles: static, sorted once
