@@ -47,6 +47,7 @@ LOBOVSKY_CASE = {
     "sensor_Y": [0.01, 0.05, 0.10, 0.267],
     "t_end": 8.0,
     "snapshot_T": [2.48, 2.80, 4.60, 5.75, 6.50],
+    "gauge_x": [0.3, 0.865, 1.114, 1.3625],
 }
 #: The geometry keys a comparison with the experiment must match (validate() warns otherwise).
 LOBOVSKY_GEOMETRY = ("column_length", "column_height", "wall_distance")
@@ -129,6 +130,10 @@ class Sensors:
     sensor_min_fraction: float = _p(0.5, "1", "a reading is valid when the fluid particles in the sensor's "
                                     "support reach this fraction of the maximal potential number",
                                     minimum=0.0, maximum=1.0)
+    gauge_x: list = _p(_L["gauge_x"], "m", "flow gauges (water level, depth-averaged velocity, momentum flux; "
+                       "named H1, H2, ...) at these x from the upstream wall's inner face; a gauge at or behind "
+                       "the downstream wall reads NaN (docs/gauges.md)", minimum=0.0, maximum=1000.0,
+                       kind="list[float]")
 
 
 @dataclass(frozen=True)

@@ -141,3 +141,33 @@ def wall_pair_force(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, on_wall, vo
         f = -RW[sel] * vol_w * (PW[sel] / RW[sel] ** 2 + p[i] / rho[i] ** 2 + pi)
         total -= m[i] * np.sum(f * gx)
     return total
+
+
+def gauge(xg, x, y, u, p, rho, m, h, dy, x_max, y_top):
+    """Eqs. (G1)-(G4) of solver.sph.gauges over all fluid particles and their bed images:
+    (level, u_mean, flux) per gauge line x = xg (NaN outside [0, x_max))."""
+    out = np.full((3, len(xg)), np.nan)
+    yk = np.arange(int(np.ceil(y_top / dy)) + 1) * dy
+    vol = m / rho
+    for G, xq in enumerate(xg):
+        if not 0.0 <= xq < x_max:
+            continue
+        X = np.concatenate([x, x])
+        Y = np.concatenate([y, -y])
+        V, U = np.concatenate([vol, vol]), np.concatenate([u, u])
+        F = np.concatenate([p + rho * u * u] * 2)
+        W = w(np.hypot(xq - X[None, :], yk[:, None] - Y[None, :]), h)
+        phi = W @ V
+        qu = (W @ (V * U)) / np.where(phi > 0, phi, 1.0)
+        qf = (W @ (V * F)) / np.where(phi > 0, phi, 1.0)
+        if phi[0] < 0.5:
+            out[:, G] = 0.0
+            continue
+        k = int(np.argmax(phi < 0.5))  # first sample below 1/2
+        frac = (phi[k - 1] - 0.5) / (phi[k - 1] - phi[k])
+        level = yk[k - 1] + frac * dy
+        ys = np.r_[yk[:k], level]
+        fu = np.r_[qu[:k], qu[k - 1] + frac * (qu[k] - qu[k - 1])]
+        ff = np.r_[qf[:k], qf[k - 1] + frac * (qf[k] - qf[k - 1])]
+        out[:, G] = level, np.trapezoid(fu, ys) / level, np.trapezoid(ff, ys)
+    return out

@@ -12,6 +12,7 @@ import xarray as xr
 
 from ..config import PARAMETERS
 from . import sensors
+from .gauges import LEVEL_SAMPLES_PER_DX
 
 #: CF 4.4 time units (a reference time is required): the column is released at the epoch, so the
 #: values are seconds since the release. ``solver.io.open_dataset`` reads them as float seconds.
@@ -72,6 +73,7 @@ def run_dataset(case, parts, s, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> xr.Dat
         column_height_left=_var("time", np.asarray(s.column_height_left), "m",
                                 "residual column height at the upstream wall"),
     )
+    gauge_attrs = _gauge_variables(case, stats.get("gauges"), s, coords, data)
     if s.snapshots:
         snapT = np.array([sn[0] for sn in s.snapshots])
         coords["T_snapshot"] = _var("snapshot", snapT, "1", "requested non-dimensional snapshot time")
@@ -115,7 +117,42 @@ def run_dataset(case, parts, s, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> xr.Dat
     for k, (val, units, _) in derived.items():
         attrs[k] = val
         attrs[f"{k}_units"] = units
+    attrs.update(gauge_attrs)
     attrs.update(title="dambreak-sph run", Conventions="CF-1.8", solver_version=__version__,
                  config_yaml=case.to_yaml(), versions=versions(), git_commit=git_commit(),
                  source="2-D WCSPH (Jancik, eqs. 1-13)")
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _gauge_variables(case, gauges, s, coords, data) -> dict:
+    """Add the flow gauges (solver.sph.gauges, docs/gauges.md) to ``coords``/``data``; returns
+    the global attributes that say which gauges read NaN (at or behind the downstream wall)."""
+    if gauges is None:
+        return {}
+    H, rho0, g = case.geometry.column_height, case.physics.rho0, case.physics.g
+    x = gauges.x
+    names = np.array([f"H{k + 1}" for k in range(x.size)], dtype=object)
+    coords["gauge"] = _var("gauge", names, "1", "flow gauge name")
+    coords["gauge_x"] = _var("gauge", x, "m", "gauge position: distance from the upstream wall's inner face")
+    coords["X_gauge"] = _var("gauge", (x - case.geometry.column_length) / H, "1",
+                             "non-dimensional gauge position X = (x - column_length)/H (from the column's "
+                             "initial front)")
+    level = np.asarray(s.level, float).reshape(-1, x.size).T
+    u_mean = np.asarray(s.u_mean, float).reshape(-1, x.size).T
+    flux = np.asarray(s.flux, float).reshape(-1, x.size).T
+    note = "NaN: the gauge stands at or behind the downstream wall"
+    data["level"] = _var(("gauge", "time"), level, "m", "water level: top of the contiguous water column on the "
+                         "bed where the fluid fraction sum_j m_j/rho_j W crosses 1/2 (docs/gauges.md)",
+                         comment=f"sampled every dy = dx/{LEVEL_SAMPLES_PER_DX} = {gauges.dy:.4g} m up the line, "
+                         f"the crossing interpolated linearly; {note}")
+    data["Y_level"] = _var(("gauge", "time"), level / H, "1", "non-dimensional water level Y = level/H")
+    data["u_mean"] = _var(("gauge", "time"), u_mean, "m s-1", "depth-averaged horizontal velocity over the "
+                          "wetted gauge line (0 on a dry bed)")
+    data["flux"] = _var(("gauge", "time"), flux, "N m-1", "horizontal momentum flux per unit depth through the "
+                        "gauge line, integral of (p + rho u^2) dy from the bed to the level")
+    data["Phi_flux"] = _var(("gauge", "time"), 2.0 * flux / (rho0 * g * H * H), "1",
+                            "non-dimensional momentum flux Phi_flux = 2 flux/(rho0 g H^2) (the scale of Phi)")
+    out = [str(n) for n, o in zip(names, gauges.outside) if o]
+    return dict(gauges_outside=" ".join(out) or "none",
+                gauges_comment=(f"gauge(s) {', '.join(out)} at or behind the downstream wall face x_wall: their "
+                                "level, u_mean, flux read NaN" if out else "every gauge lies inside the tank"))

@@ -21,6 +21,7 @@ import xarray as xr
 
 from ..config import Case
 from . import boundary, eos, equations, geometry, integrator, sensors, wallforce
+from .gauges import Gauges
 from .kernel import SUPPORT
 from .neighbours import SKIN_FACTOR, Grid, VerletLists
 from .runfile import run_dataset as _dataset
@@ -43,6 +44,10 @@ class _Series:
     front_x: list = field(default_factory=list)
     column_height_left: list = field(default_factory=list)
     snapshots: list = field(default_factory=list)
+    # flow gauges (solver.sph.gauges)
+    level: list = field(default_factory=list)
+    u_mean: list = field(default_factory=list)
+    flux: list = field(default_factory=list)
 
 
 class Progress:
@@ -125,6 +130,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     xs_pt, xs_arr = np.full(y_pt.size, xs), np.full(y_arr.size, xs)
     p_pt, n_pt = np.empty(y_pt.size), np.empty(y_pt.size, np.int64)
     p_arr, n_arr = np.empty(y_arr.size), np.empty(y_arr.size, np.int64)
+    gauges = Gauges(so.gauge_x, parts.dx, grid.ymax, parts.x_wall)
 
     tscale = case.time_scale
     t_stop = nu.t_end * tscale
@@ -155,6 +161,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             ph.alpha, ph.beta, fx_buf))
         series.front_x.append(sensors.surge_front(x, y, parts.dx, h, x_right=parts.x_wall))
         series.column_height_left.append(sensors.column_height(x, y, parts.dx, h))
+        for name, val in zip(("level", "u_mean", "flux"), gauges.read(x, y, u, p, rho, m, ident, cs, ga, h)):
+            getattr(series, name).append(val)
         dev = np.max(np.abs(rho / rho0 - 1.0))
         if not (dev <= nu.max_density_deviation):
             raise SimulationError(f"density left the band |rho/rho0 - 1| <= {nu.max_density_deviation:g} "
@@ -178,6 +186,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     integrator.shepard_density(xo, yo, rho, *lists.fluid_args[:2], xw, yw, rhow, *lists.fluid_args[2:],
                                m, vol_w, h, np.empty(n))
     sensors.sensor_readings(xs_pt, y_pt, x, y, p, order, cs, *ga, h, p_pt, n_pt)
+    gauges.read(x, y, u, p, rho, m, order, cs, ga, h)
     equations.fluid_rates(xo, yo, u, v, rho, p, *lists.fluid_args[:2], xw, yw, uw, vw, rhow, pw,
                           *lists.fluid_args[2:], m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g,
                           delta_w, k_hydro, acc_x, acc_y, drho, visc)
@@ -239,6 +248,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
                  dt_max=max(dts) if dts else 0.0, dt_mean=float(np.mean(dts)) if dts else 0.0,
                  mach_max=math.sqrt(vmax2) / c0, n_fluid=n, n_boundary=nw, n_list_builds=lists.n_builds,
                  particle_steps_per_s=step * (n + nw) / wall_time if wall_time > 0 else 0.0)
+    stats["gauges"] = gauges
     return _dataset(case, parts, series, stats, y_pt, nmax_pt, y_arr, nmax_arr)
 
 
