@@ -21,6 +21,9 @@ COORD_ATTRS = {
     "tau": {"units": "s", "long_name": "smoothing time period of the time filter, paper eq. (8)"},
     "member": {"units": "1", "long_name": "ensemble member (seed of the initial jitter)"},
     "sensor": {"long_name": "pressure sensor on the downstream wall"},
+    "gauge": {"units": "1", "long_name": "flow gauge name"},
+    "gauge_x": {"units": "m", "long_name": "gauge position: distance from the upstream wall's inner face"},
+    "X_gauge": {"units": "1", "long_name": "non-dimensional gauge position X = (x - column_length)/H"},
     "Y": {"units": "1", "long_name": "sensor height Y = y/H"},
     "T": {"units": "1", "long_name": "non-dimensional time T = t sqrt(g/H)"},
 }
@@ -46,18 +49,27 @@ def aggregate(metrics: Sequence[xr.Dataset], run_dims: Sequence[str]) -> xr.Data
     coords["sensor"] = ("sensor", sensors, COORD_ATTRS["sensor"])
     if "Y" in metrics[0].coords:
         coords["Y"] = ("sensor", metrics[0]["Y"].values, COORD_ATTRS["Y"])
+    gauges = metrics[0]["gauge"].values if "gauge" in metrics[0].dims else np.array([], dtype=object)
+    if gauges.size:  # the flow gauges: the same lines in every run (solver.post.gauges)
+        coords["gauge"] = ("gauge", gauges, COORD_ATTRS["gauge"])
+        for c in ("gauge_x", "X_gauge"):
+            if c in metrics[0].coords:
+                coords[c] = ("gauge", metrics[0][c].values, COORD_ATTRS[c])
+    size = {"sensor": len(sensors), "gauge": gauges.size}
     coords["T"] = ("T", grid, COORD_ATTRS["T"])
     arrays: dict[str, tuple[list[str], np.ndarray, dict]] = {}
     for name, var in metrics[0].data_vars.items():
         own = list(var.dims)
         sweep_dims = list(run_dims) if name in RUN_ATTRS else dims
-        vd = [d for d in own if d == "sensor"] + sweep_dims + [d for d in own if d == "T"]
-        shape = [len(sensors) if d == "sensor" else len(grid) if d == "T" else len(values[d]) for d in vd]
+        vd = [d for d in own if d in size] + sweep_dims + [d for d in own if d == "T"]
+        shape = [size[d] if d in size else len(grid) if d == "T" else len(values[d]) for d in vd]
         arrays[name] = (vd, np.full(shape, np.nan), dict(var.attrs))
     filled = np.zeros([len(values[d]) for d in dims], dtype=bool)
     for m in metrics:
         if list(m["sensor"].values) != list(sensors):
             raise ValueError("all runs must have the same sensors")
+        if gauges.size and ("gauge" not in m.dims or list(m["gauge"].values) != list(gauges)):
+            raise ValueError("all runs must have the same gauges")
         idx = {d: int(np.searchsorted(values[d], float(m[d]))) for d in dims}
         if filled[tuple(idx[d] for d in dims)]:
             raise ValueError(f"duplicate metrics for {({d: float(m[d]) for d in dims})}")
@@ -69,13 +81,13 @@ def aggregate(metrics: Sequence[xr.Dataset], run_dims: Sequence[str]) -> xr.Data
             src = m[name]
             key = []
             for d in vd:
-                if d == "sensor":
+                if d in size:
                     key.append(slice(None))
                 elif d == "T":
                     key.append(slice(0, nT))
                 else:
                     key.append(idx[d])
-            src_dims = [d for d in vd if d in ("sensor", "T")]
+            src_dims = [d for d in vd if d in ("sensor", "gauge", "T")]
             arr[tuple(key)] = src.transpose(*src_dims).values if src_dims else float(src)
     out = xr.Dataset({k: (vd, arr, attrs) for k, (vd, arr, attrs) in arrays.items()}, coords=coords)
     # global attributes: those equal in all inputs (drop_conflicts)

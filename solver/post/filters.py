@@ -40,6 +40,8 @@ SUPPORT = 3.0
 FILTERED_VARIABLES = ("p_sensor", "P", "p_wall", "P_on_wall", "force", "Phi")
 #: Filtered as well when the run file has them (the pair force, solver.sph.wallforce).
 OPTIONAL_FILTERED_VARIABLES = ("force_pair", "Phi_pair")
+#: The flow gauges (solver.sph.gauges), filtered as well when the run file has them.
+GAUGE_VARIABLES = ("level", "Y_level", "u_mean", "flux", "Phi_flux")
 #: Run-file variables copied unfiltered into the filtered file.
 COPIED_VARIABLES = ("n_sensor", "front_x", "column_height_left")
 
@@ -234,7 +236,8 @@ def filter_run(ds: xr.Dataset, taus) -> xr.Dataset:
                         {"units": "1", "long_name": "non-dimensional time-filter period tau*sqrt(g/H) (eq. 10)"})
 
     out = xr.Dataset(attrs=dict(ds.attrs))
-    for name in (*FILTERED_VARIABLES, *(v for v in OPTIONAL_FILTERED_VARIABLES if v in ds.data_vars)):
+    for name in (*FILTERED_VARIABLES, *(v for v in OPTIONAL_FILTERED_VARIABLES + GAUGE_VARIABLES
+                                        if v in ds.data_vars)):
         var = ds[name]
         if "time" not in var.dims:
             raise ValueError(f"ds[{name!r}] has no 'time' dimension")

@@ -168,3 +168,37 @@ def load_peak_table() -> xr.Dataset:
 
 #: The experiment's geometry [m] (checked by validate() when the file's attributes have it).
 GEOMETRY = {k: float(LOBOVSKY_CASE[k]) for k in LOBOVSKY_GEOMETRY}
+
+#: The experiment's water-level gauges (their Fig. 16): x [m] from the upstream wall's inner face (the
+#: default solver.config sensors.gauge_x).
+GAUGE_X = dict(zip(("H1", "H2", "H3", "H4"), LOBOVSKY_CASE["gauge_x"]))
+#: (gauge, campaign) -> file of the measured level series (H1: one series, H3: two)
+_LEVEL_FILES = {("H1", "ETSIN01"): "H300_level_H1_x300mm_ETSIN01.dat",
+                ("H3", "ETSIN01"): "H300_level_H3_x1114mm_ETSIN01.dat",
+                ("H3", "ETSIN02"): "H300_level_H3_x1114mm_ETSIN02.dat"}
+
+
+def load_levels() -> xr.Dataset:
+    """The measured water levels (Fig. 16): ``Y(series, T)`` = h/H [1] on one time base (T = 0 ... 11.2,
+    590 samples), coords ``gauge``, ``campaign`` and ``gauge_x`` [m] over ``series``."""
+    path = data_dir()
+    missing = [f for f in _LEVEL_FILES.values() if not (path / f).is_file()]
+    if missing:
+        raise FileNotFoundError(f"Lobovsky 2014 water-level data not found in {path}; missing {missing}. "
+                                f"Set {DATA_ENV} to the folder holding the files.")
+    series = [_read_dat(path / f) for f in _LEVEL_FILES.values()]
+    T = series[0][0]
+    for (key, f), (Tk, _) in zip(_LEVEL_FILES.items(), series):
+        if Tk.size != T.size or not np.allclose(Tk, T, rtol=0, atol=1e-9):
+            raise ValueError(f"{f}: the level series of {key} has a different time base")
+    names = [f"{g}_{c}" for g, c in _LEVEL_FILES]
+    return xr.Dataset(
+        {"Y": xr.Variable(("series", "T"), np.stack([y for _, y in series]), {
+            "units": "1", "long_name": "measured water level Y = h/H (Fig. 16)"})},
+        coords={"series": ("series", names, {"long_name": "measured level series (gauge_campaign)"}),
+                "gauge": ("series", [g for g, _ in _LEVEL_FILES], {"long_name": "water-level gauge"}),
+                "campaign": ("series", [c for _, c in _LEVEL_FILES], {"long_name": "campaign label of the source"}),
+                "gauge_x": ("series", [GAUGE_X[g] for g, _ in _LEVEL_FILES],
+                            {"units": "m", "long_name": "gauge position from the upstream wall's inner face"}),
+                "T": _t_coord(T)},
+        attrs={"source": REFERENCE, "description": "Lobovsky et al. (2014) H = 300 mm, water levels (Fig. 16)"})

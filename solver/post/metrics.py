@@ -11,6 +11,7 @@ from typing import Any, Mapping
 import numpy as np
 import xarray as xr
 
+from .gauges import gauge_metrics
 from .phases import PHASES, phase_bounds, phase_impulse, phase_peak, runup_height
 from .signals import (
     STUDY_IMPACT_THRESHOLD,
@@ -143,6 +144,9 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
     out["P"] = xr.DataArray(np.stack([on_grid(T, Pv[k], grid) for k in range(len(sensors))]),
                             dims=("sensor", "T"), attrs={
         "units": "1", "long_name": "filtered sensor pressure P (NaN where invalid or past the run's end)"})
+    gauges = gauge_metrics(ds, T, grid)  # the flow gauges (solver.post.gauges), when the file has them
+    if gauges is not None:
+        out = out.merge(gauges)
     out["T"].attrs.update(units="1", long_name="non-dimensional time T = t sqrt(g/H)")
     scalars = {"tau": float(tau), **{k: v for k, v in (coords or {}).items()}}
     out = out.assign_coords({k: v for k, v in scalars.items()})
