@@ -78,3 +78,16 @@ def test_units_attributes_stand_beside_their_values(files, name):
     if "time" in ds.coords:  # CF 4.4: a time coordinate has a reference time; read back as float seconds
         assert ds["time"].attrs["standard_name"] == "time" and " since " in ds["time"].attrs["units"]
         assert ds["time"].dtype.kind == "f" and float(ds["time"][0]) == 0.0
+
+
+@pytest.mark.parametrize("name, variables", [
+    ("run.nc", ("level", "Y_level", "u_mean", "flux", "Phi_flux", "gauge_x", "X_gauge")),
+    ("filtered.nc", ("level", "Y_level", "u_mean", "flux", "Phi_flux")),
+    ("metrics.nc", ("T_arrival", "Y_level_max", "T_Y_level_max", "Phi_flux_max", "T_Phi_flux_max", "Y_level")),
+    ("study.nc", ("T_arrival", "Y_level_max", "T_Y_level_max", "Phi_flux_max", "T_Phi_flux_max", "Phi_flux",
+                  "gauge_in_tank", "gauge_x"))])
+def test_the_checked_files_hold_the_flow_gauges(files, name, variables):
+    """The checker above covers the gauges' variables (solver.sph.gauges, docs/gauges.md)."""
+    ds = open_dataset(files / name)
+    assert [v for v in variables if v not in ds.variables] == []
+    assert all(ds[v].attrs.get("units") and ds[v].attrs.get("long_name") for v in variables)
