@@ -219,6 +219,22 @@ properties:
           of the maximal potential number (solver key sensors.sensor_min_fraction)
         unit: '1'
         default: 0.5
+      gauge_x:
+        type: array
+        minItems: 1
+        items:
+          type: number
+          minimum: 0.0
+          maximum: 1000.0
+        description: flow gauges (water level, depth-averaged velocity, momentum flux; named H1, H2, ...)
+          at these x from the upstream wall's inner face; a gauge at or behind the downstream wall reads
+          NaN (docs/gauges.md) (solver key sensors.gauge_x)
+        unit: m
+        default:
+        - 0.3
+        - 0.865
+        - 1.114
+        - 1.3625
       snapshot_T:
         type: array
         minItems: 1
@@ -954,6 +970,22 @@ properties:
               fraction of the maximal potential number (solver key sensors.sensor_min_fraction)
             unit: '1'
             default: 0.5
+          gauge_x:
+            type: array
+            minItems: 1
+            items:
+              type: number
+              minimum: 0.0
+              maximum: 1000.0
+            description: flow gauges (water level, depth-averaged velocity, momentum flux; named H1, H2,
+              ...) at these x from the upstream wall's inner face; a gauge at or behind the downstream
+              wall reads NaN (docs/gauges.md) (solver key sensors.gauge_x)
+            unit: m
+            default:
+            - 0.3
+            - 0.865
+            - 1.114
+            - 1.3625
           snapshot_T:
             type: array
             minItems: 1
