@@ -22,6 +22,7 @@ wildcard_constraints:
 localrules:
     validation_summary,
     validation_summary_figure,
+    validation_levels_figure,
 
 
 def _vcategory(figure):
@@ -35,6 +36,8 @@ VALIDATION_OUTPUTS = [
     f"{VDIR}/summary.nc",
     f"{VDIR}/summary.csv",
     f"{VDIR}/resolution_sensitivity.png",
+    *(f"{VDIR}/dx~{v}/levels.csv" for v in VALIDATION.dx_ids),
+    f"{VDIR}/levels.png",
 ]
 
 
@@ -196,3 +199,42 @@ rule ensemble_compare:
         "logs/validation/ensemble_dx~{edx}.log",
     script:
         "../scripts/ensemble_compare.py"
+
+
+# Water levels at the flow gauges against the experiment (Fig. 16, gauges H1 and H3; issue 19):
+# one table per dx (solver.post.level_validation) and one figure over every dx with Ritter's
+# solution where it holds (solver.plots.levels). Part of rule validation.
+rule validation_levels:
+    input:
+        filtered=VDIR + "/dx~{vdx}/filtered.nc",
+    output:
+        report(VDIR + "/dx~{vdx}/levels.csv", caption="../report/validation_levels.rst",
+               **_vcategory("water levels (table)")),
+    params:
+        tau=VALIDATION.figure_tau,
+        code=POST_HASH,
+    threads: 1
+    resources:
+        runtime=10,
+        mem_mb=2000,
+    log:
+        "logs/validation/levels/dx~{vdx}.log",
+    script:
+        "../scripts/validation_levels.py"
+
+
+rule validation_levels_figure:
+    input:
+        filtered=[f"{VDIR}/dx~{v}/filtered.nc" for v in VALIDATION.dx_ids],
+    output:
+        report(f"{VDIR}/levels.png", caption="../report/validation_levels.rst", category="Validation",
+               subcategory="Water levels", labels={"figure": "levels vs experiment"}),
+    params:
+        dx=[VALIDATION.dx_value(v) for v in VALIDATION.dx_ids],
+        tau=VALIDATION.figure_tau,
+        dpi=config["figures"]["dpi"],
+        code=PLOTS_HASH,
+    log:
+        "logs/validation/levels_figure.log",
+    script:
+        "../scripts/plot_levels.py"
