@@ -17,7 +17,7 @@ from collections import defaultdict
 import numba
 
 from solver.config import Case
-from solver.sph import boundary, eos, equations, integrator, neighbours, sensors, simulate, wallforce
+from solver.sph import boundary, eos, equations, gauges, integrator, neighbours, sensors, simulate, wallforce
 
 #: (module or class, attribute) of every timed call
 TIMED = [
@@ -26,6 +26,7 @@ TIMED = [
     (sensors, "sensor_readings"), (sensors, "apply_threshold"), (sensors, "surge_front"),
     (sensors, "column_height"), (wallforce, "wall_pair_force"),
     (neighbours.VerletLists, "build"), (neighbours.VerletLists, "stale"), (neighbours.Grid, "sort"),
+    (gauges.Gauges, "read"),
 ]
 
 
