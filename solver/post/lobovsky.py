@@ -1,6 +1,7 @@
 """The Lobovský et al. (2014) experiment: constants and loaders of the measured data.
 
-The reference (H = 300 mm, sensors P1-P4 on the downstream wall) ships as package data in
+The reference (H = 300 mm, sensors P1-P4 on the downstream wall, water levels at the gauges H1 and
+H3: :func:`load_levels`) ships as package data in
 ``solver/post/data/lobovsky2014`` (its README gives provenance and caveats). Everything is
 non-dimensional, paper eqs. (10)-(12): T = t sqrt(g/H), Y = y/H, P = p/(rho0 g H). The case
 itself (geometry, sensor heights, end time) is :data:`solver.config.LOBOVSKY_CASE`.
