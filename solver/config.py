@@ -289,8 +289,13 @@ class Case:
                 data = yaml.safe_load(fh)
         except OSError as err:
             raise ConfigError(f"cannot read case file {path}: {err.strerror}") from None
+        except UnicodeDecodeError:
+            raise ConfigError(f"case file {path} is not a text (YAML) file") from None
         except yaml.YAMLError as err:
-            raise ConfigError(f"case file {path} is not valid YAML: {err}") from None
+            mark = getattr(err, "problem_mark", None)
+            where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+            what = getattr(err, "problem", None) or " ".join(str(err).split())
+            raise ConfigError(f"case file {path} is not valid YAML: {what}{where}") from None
         if data is not None and not isinstance(data, Mapping):
             raise ConfigError(f"case file {path} must hold a mapping of groups to keys")
         return cls.from_dict(data, overrides)

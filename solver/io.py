@@ -133,6 +133,75 @@ def open_dataset(path, variables: Sequence[str] | None = None) -> xr.Dataset:
         return (ds[list(variables)] if variables is not None else ds).load()
 
 
+class FileKindError(ValueError):
+    """A file given to a command that is missing, not netCDF, damaged, or not the kind of file
+    the command reads; the message is one line that names the file. ``found``: the kind it is
+    ('run', 'filtered') when it is one of them."""
+
+    def __init__(self, message: str, found: str | None = None):
+        super().__init__(message)
+        self.found = found
+
+
+#: the first bytes of a netCDF classic / 64-bit offset / CDF-5 file and of a netCDF-4 (HDF5) file
+_NETCDF_SIGNATURES = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
+#: the signals every run file holds over ``time`` (docs/data-model.md); a filtered file holds
+#: them over ``(tau, ..., time)``
+RUN_SIGNALS = ("p_sensor", "P", "p_wall", "P_on_wall", "force", "Phi")
+#: what each kind is, in the words of a message
+KINDS = {"run": "a run file", "filtered": "a filtered file"}
+
+
+def file_kind(ds: xr.Dataset) -> str | None:
+    """'run' or 'filtered' by the file's structure (docs/data-model.md), else None."""
+    if "time" not in ds.coords or not all(v in ds.data_vars and "time" in ds[v].dims for v in RUN_SIGNALS):
+        return None
+    return "filtered" if "tau" in ds.dims and all("tau" in ds[v].dims for v in RUN_SIGNALS) else "run"
+
+
+def _one_line(err: BaseException) -> str:
+    text = " ".join(str(err).split())
+    return text if len(text) <= 200 else text[:197] + "..."
+
+
+def open_file(path, kind: str | None = None, variables: Sequence[str] | None = None) -> xr.Dataset:
+    """:func:`open_dataset` for a file a user named: a missing file, a file that is not netCDF, a
+    truncated or damaged netCDF file and (with ``kind`` 'run' or 'filtered') a netCDF file of
+    another kind raise :class:`FileKindError` with one line naming the file and what it is not."""
+    p = Path(path)
+    want = KINDS.get(kind, "a netCDF file")
+    if not p.exists():
+        raise FileKindError(f"{path}: no such file (expected {want})")
+    if p.is_dir():
+        raise FileKindError(f"{path} is a directory, not {want}")
+    try:
+        with open(p, "rb") as fh:
+            head = fh.read(8)
+    except OSError as err:
+        raise FileKindError(f"cannot read {path}: {err.strerror}") from None
+    try:
+        ds = open_dataset(p, variables)
+    except Exception as err:  # netCDF4/HDF5 raise OSError, RuntimeError, KeyError, ValueError ...
+        if not head.startswith(_NETCDF_SIGNATURES):
+            raise FileKindError(f"{path} is not a netCDF file (no netCDF or HDF5 signature at its start), "
+                                f"not {want}") from None
+        raise FileKindError(f"{path} is a damaged or truncated netCDF file, not a readable one "
+                            f"({_one_line(err)})") from None
+    if kind is not None:
+        found = file_kind(ds)
+        if found != kind:
+            if found is not None:
+                if found == "filtered":
+                    how = f"it has a tau dimension: filtered at tau = {', '.join(f'{t:g}' for t in ds['tau'].values)} s"
+                else:
+                    how = "it has no tau dimension: not filtered yet"
+                raise FileKindError(f"{path} is {KINDS[found]} ({how}), not {want}", found)
+            lacking = [v for v in ("time", *RUN_SIGNALS) if v not in ds.variables]
+            what = f"it lacks {', '.join(lacking)}" if lacking else "its signals have no time dimension"
+            raise FileKindError(f"{path} is a netCDF file but not {want} ({what}; see docs/data-model.md)")
+    return ds
+
+
 def git_commit() -> str:
     """Commit of the source tree the package was imported from ('unknown' outside git)."""
     here = Path(__file__).resolve().parent

@@ -154,6 +154,97 @@ def test_validate_refuses_a_raw_run_file(tmp_path):
     assert "nan" not in r.stdout.lower() and not (tmp_path / "v.csv").exists()
 
 
+# ---------------------------------------------------------------------------------------------
+# files that are not what a verb reads: one line naming the file and what it is not, exit 2
+# ---------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def foreign_files(tmp_path_factory):
+    """name -> path of each kind of wrong input file, and the good run and filtered files."""
+    from synthetic import synthetic_run
+
+    from solver.io import write_dataset
+    from solver.post.filters import filter_run
+
+    d = tmp_path_factory.mktemp("foreign")
+    run, _ = synthetic_run(t_end=1.0)
+    write_dataset(run, d / "run.nc")
+    write_dataset(filter_run(run, [0.002, 0.004]), d / "filtered.nc")
+    (d / "text.nc").write_text("x\n")
+    data = (d / "run.nc").read_bytes()
+    (d / "truncated.nc").write_bytes(data[: len(data) // 2])
+    write_dataset(xr.Dataset({"a": ("x", [1.0, 2.0])}), d / "other.nc")
+    (d / "folder.nc").mkdir()
+    return {p.stem: p for p in d.iterdir()} | {"missing": d / "missing.nc"}
+
+
+FOREIGN = {  # input -> words of the message (besides the file's name)
+    "missing": ["no such file"],
+    "folder": ["is a directory"],
+    "text": ["is not a netCDF file"],
+    "truncated": ["damaged or truncated netCDF file"],
+    "other": ["is a netCDF file but not", "lacks", "Phi"],
+}
+
+
+@pytest.mark.parametrize("verb, name", [
+    *((v, n) for v in ("filter", "validate") for n in FOREIGN),
+    ("filter", "filtered"), ("validate", "run"),
+])
+def test_a_file_that_is_not_what_the_verb_reads_is_one_line(tmp_path, foreign_files, verb, name):
+    path, out = foreign_files[name], tmp_path / "out.nc"
+    args = ["--tau", "0.002", "--output", str(out)] if verb == "filter" else ["--output", str(tmp_path / "v.csv")]
+    r = cli(verb, str(path), *args)
+    assert r.returncode == 2, r.stderr
+    assert "Traceback" not in r.stderr and "Warning" not in r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and str(path) in lines[0], r.stderr
+    want = "not a run file" if verb == "filter" else "not a filtered file"
+    words = {"filtered": ["is a filtered file", "tau = 0.002, 0.004 s", want],
+             "run": ["is a run file", want, "filter it first"]}.get(name, FOREIGN.get(name))
+    for w in words:
+        assert w in lines[0], lines[0]
+    if name not in ("missing", "folder"):
+        assert want in lines[0] or "truncated" in lines[0], lines[0]
+    assert not out.exists() and not (tmp_path / "v.csv").exists() and r.stdout == ""
+
+
+def test_the_good_files_pass_the_reader(foreign_files):
+    from solver.io import FileKindError, file_kind, open_file
+
+    assert file_kind(open_file(foreign_files["run"], "run")) == "run"
+    assert file_kind(open_file(foreign_files["filtered"], "filtered")) == "filtered"
+    with pytest.raises(FileKindError) as err:
+        open_file(foreign_files["filtered"], "run")
+    assert err.value.found == "filtered"
+
+
+@pytest.mark.parametrize("text, words", [
+    (b"a: [1\n", ["is not valid YAML", "line 2"]),
+    (b"\x89HDF\r\n\x1a\n\x00\xff\xfe", ["is not a text (YAML) file"]),
+    (None, ["cannot read case file", "No such file"]),
+])
+@pytest.mark.parametrize("verb", ["config", "run"])
+def test_a_bad_case_file_is_one_line(tmp_path, verb, text, words):
+    f = tmp_path / "case.yaml"
+    if text is not None:
+        f.write_bytes(text)
+    r = cli(verb, str(f), *(["--output", str(tmp_path / "run.nc")] if verb == "run" else []))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(f) in lines[0], r.stderr
+    for w in words:
+        assert w in lines[0], lines[0]
+    assert not (tmp_path / "run.nc").exists()
+
+
+def test_top_level_help_lists_each_verb_once():
+    r = cli("--help")
+    assert r.returncode == 0
+    for verb in ("run", "config", "filter", "validate", "warmup"):
+        listed = [line for line in r.stdout.splitlines() if line.split()[:1] == [verb]]
+        assert len(listed) == 1, (verb, r.stdout)
+
+
 @pytest.mark.parametrize("verb", [None, "run", "config", "filter", "validate", "warmup"])
 def test_help_is_plain_text_with_an_example(verb):
     r = cli(*([verb] if verb else []), "--help")
