@@ -67,7 +67,7 @@ def cmd_filter(args):
     from .io import write_dataset
     from .post.filters import check_tau, default_tau, filter_run
 
-    ds = _open(args.run)
+    ds = _open(args.run, "run")
     taus = args.tau if args.tau else [default_tau(ds)]
     for tau in taus:
         if not tau > 0:
@@ -87,11 +87,9 @@ def cmd_filter(args):
 def cmd_validate(args):
     from .post.validation import format_table, validate, write_table
 
-    ds = _open(args.filtered)
-    if "tau" not in ds.dims:
-        raise UserError(f"{args.filtered} is not a filtered file (no tau dimension; a raw run file?): "
-                        f"filter it first: python -m solver filter {args.filtered} --tau 0.002 "
-                        "--output filtered.nc")
+    ds = _open(args.filtered, "filtered",
+               hint={"run": f"filter it first: python -m solver filter {args.filtered} --tau 0.002 "
+                            "--output filtered.nc"})
     try:
         table = validate(ds, tau=args.tau)
     except (ValueError, FileNotFoundError) as err:  # tau not in the file, data folder missing
@@ -108,7 +106,10 @@ def cmd_validate(args):
 
 def cmd_warmup(args):
     """Compile (and cache) every kernel with a tiny case."""
+    from .sph.kernel_cache import COMPILE_HERE
     from .sph.simulate import simulate
+
+    os.environ[COMPILE_HERE] = "1"  # this process is the one that compiles
 
     case = Case.from_dict({"geometry": {"dx": 0.03, "wall_distance": 0.1},
                            "numerics": {"t_end": 0.05}})
@@ -120,21 +121,18 @@ def cmd_warmup(args):
     return 0
 
 
-def _open(path):
-    from .io import open_dataset
-    if not Path(path).is_file():
-        raise UserError(f"no such file: {path}")
-    return open_dataset(path)
+def _open(path, kind, hint=None):
+    """The run or filtered file a verb reads; every way it can be wrong is one line, exit 2."""
+    from .io import FileKindError, open_file
+    try:
+        return open_file(path, kind)
+    except FileKindError as err:
+        extra = (hint or {}).get(err.found)
+        raise UserError(f"{err}; {extra}" if extra else str(err)) from None
 
 
 DESCRIPTION = """\
 2-D WCSPH dam-break solver (Jancik, eqs. 1-13).
-
-  run       run one case, write the run file (raw sensor, wall-pressure and force series)
-  config    print the fully resolved case as YAML (every key, its group and default)
-  filter    time-filter a run file, eq. (8), at one or more periods tau
-  validate  compare a filtered run with Lobovsky et al. (2014)
-  warmup    compile and cache the kernels
 
 Case keys: python -m solver config prints them all; --set KEY=VALUE takes the leaf name (dx)
 or the dotted name (geometry.dx). Help on a verb: python -m solver VERB --help.
@@ -158,9 +156,9 @@ def _sub(sub, name, help, description, example):
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m solver", description=DESCRIPTION, epilog=EPILOG,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = ap.add_subparsers(dest="command", required=True, metavar="VERB")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="VERB", title="verbs")
 
-    r = _sub(sub, "run", "run one case and write the run file",
+    r = _sub(sub, "run", "run one case, write the run file (sensor and force series)",
              "Run one case and write the run file (netCDF; variables in docs/data-model.md).\n"
              "Bad input is rejected before any compute (exit 2); an unphysical run stops with exit 1\n"
              "and writes no file; Ctrl-C stops with exit 130, SIGTERM with 143, no file written.",
@@ -174,7 +172,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true", help="no progress lines")
     r.set_defaults(func=cmd_run)
 
-    c = _sub(sub, "config", "print the fully resolved case as YAML",
+    c = _sub(sub, "config", "print the fully resolved case as YAML (every key)",
              "Print the fully resolved case as YAML: every key with its group and value\n"
              "(the defaults, or a case file and --set overrides applied).",
              "python -m solver config --set dx=0.006 > case.yaml")
@@ -182,7 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a case key, repeatable")
     c.set_defaults(func=cmd_config)
 
-    f = _sub(sub, "filter", "time filter eq. (8) of a run file's sensor and force series",
+    f = _sub(sub, "filter", "time-filter a run file, eq. (8), at one or more periods tau",
              "Gaussian time filter, eq. (8), of a run file's sensor, wall-pressure and force series,\n"
              "at one or more filter periods tau; writes the filtered file.",
              "python -m solver filter run.nc --tau 0.001 0.002 --output filtered.nc")
