@@ -22,6 +22,7 @@ import xarray as xr
 from ..config import Case
 from . import boundary, eos, equations, geometry, integrator, sensors, wallforce
 from .kernel import SUPPORT
+from .kernel_cache import ensure_cached
 from .neighbours import SKIN_FACTOR, Grid, VerletLists
 from .runfile import run_dataset as _dataset
 
@@ -86,7 +87,12 @@ def sensor_layout(case: Case, parts: geometry.Particles):
 
 
 def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
-    """Run one dam-break case and return the run dataset (see README, "Data model")."""
+    """Run one dam-break case and return the run dataset (see README, "Data model").
+
+    Kernels not yet in memory or in the Numba cache are first compiled into the cache by a child
+    process (:mod:`solver.sph.kernel_cache`), so that a run on a cold cache executes the same code as
+    one on a warm cache."""
+    ensure_cached(case)
     ph, nu, so = case.physics, case.numerics, case.sensors
     parts = geometry.build(case)
     h, c0 = parts.h, case.c0
@@ -166,7 +172,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             series.snapshots.append((snap_t.pop(0), t, x[back], y[back], u[back], v[back],
                                      p[back], rho[back]))
 
-    # compile (or load from cache) every kernel before the timed loop
+    # load (or compile) every kernel before the timed loop
     order, cs, _ = grid.sort(x, y)
     xo, yo = x[order], y[order]
     lists.build(xo, yo, cs)
