@@ -148,6 +148,48 @@ def test_same_case_one_or_two_threads_is_bit_identical():
         np.testing.assert_array_equal(a[name].values, b[name].values)
 
 
+def _cli_run(cache, out, *sets, env=None):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), **(env or {}))
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(Path(__file__).resolve().parents[1]),
+                                                      os.environ.get("PYTHONPATH")]))
+    r = subprocess.run([sys.executable, "-m", "solver", "run", *(a for s in sets for a in ("--set", s)),
+                        "--threads", "1", "--quiet", "--output", str(out)],
+                       capture_output=True, text=True, env=env, timeout=900)
+    assert r.returncode == 0, r.stderr
+
+
+#: attributes that say when and how fast a run was, not what it computed
+_TIMING_ATTRS = {"wall_time_s", "particle_steps_per_s", "history"}
+
+
+def test_cold_and_warm_numba_cache_give_bit_identical_run_files(tmp_path):
+    """The README's promise across compile paths: the same case on the same thread count gives
+    bit-identical run files whether its kernels were compiled for this run (an empty
+    NUMBA_CACHE_DIR) or loaded from the cache. (Before issue 22 the cold-cache run executed the
+    once-optimised prange gufunc and the warm one the cached copy: front_x 3e-15 apart from
+    T = 0.29, Phi 5e-14 and P 2.5e-13 from T = 2.86 in this case; solver.sph.kernel_cache.)"""
+    from solver.io import open_dataset
+
+    cache = tmp_path / "cache"
+    sets = ("dx=0.03", "t_end=3", "snapshot_T=[2.9]")
+    _cli_run(cache, tmp_path / "cold.nc", *sets)   # empty cache: kernels compiled for this run
+    assert list(cache.rglob("*.nbi"))
+    _cli_run(cache, tmp_path / "warm.nc", *sets)   # the same kernels loaded from the cache
+    a, b = open_dataset(tmp_path / "cold.nc"), open_dataset(tmp_path / "warm.nc")
+    assert a["T"].values[-1] == pytest.approx(3.0) and float(a["Phi"].max()) > 0.1  # past the impact
+    assert set(a.variables) == set(b.variables) and "x_snap" in a
+    for name in a.variables:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    assert set(a.attrs) == set(b.attrs)
+    for key in set(a.attrs) - _TIMING_ATTRS:
+        np.testing.assert_array_equal(a.attrs[key], b.attrs[key], err_msg=key)
+
+
 def test_initial_jitter_is_reproducible_distinct_and_bounded():
     """Ensemble members: perturbation 0 is the regular lattice; the same seed gives the same
     positions, another seed others; every particle stays within perturbation dx of its site."""
