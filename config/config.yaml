@@ -18,7 +18,7 @@ sweep:
 # finest dx only (the coarser spacings run member 0, for the grid convergence).
 ensemble:
   members: 5
-  dx: [0.01]             # m
+  dx: finest             # the smallest of sweep.dx (follows a sweep of your own); or a list [m]; null: every dx
 
 # results/answer.{nc,md} and figures/answer.png
 answer:

@@ -12,7 +12,7 @@ sweep:
 
 ensemble:
   members: 5
-  dx: [0.003]                                                     # m, the paper's resolution
+  dx: finest                                                      # 0.003 m, the paper's resolution
 
 t_end_rule:
   enabled: true

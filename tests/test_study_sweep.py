@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -176,6 +177,34 @@ def test_ensemble_members_are_runs_with_their_own_seed():
 def test_no_ensemble_keeps_the_run_ids():
     cfg = S.check_config({"sweep": {"dx": [0.03], "wall_distance": [1.01], "tau": [0.002]}}, S.config_schema())
     assert S.Study.from_config(cfg).run_ids == ["dx~0.03/wall_distance~1.01"]
+
+
+@pytest.mark.parametrize("ens_dx, members_at", [
+    ("finest", {0.03: 1, 0.025: 1, 0.02: 3}),   # the default: follows the sweep
+    (None, {0.03: 3, 0.025: 3, 0.02: 3}),       # every dx
+    ([0.025], {0.03: 1, 0.025: 3, 0.02: 1}),    # a list
+    ("default", {0.03: 1, 0.025: 1, 0.02: 3}),  # key not given: the schema default ('finest')
+])
+def test_ensemble_dx_finest_follows_the_sweep(ens_dx, members_at):
+    ens = {"members": 3} if ens_dx == "default" else {"members": 3, "dx": ens_dx}
+    cfg = S.check_config({"case": {"perturbation": 0.05},
+                          "sweep": {"dx": [0.03, 0.02, 0.025], "wall_distance": [1.01], "tau": [0.002]},
+                          "ensemble": ens}, S.config_schema())
+    st = S.Study.from_config(cfg)
+    for dx, n in members_at.items():
+        assert sorted(st.run_values[r]["member"] for r in st.runs if st.run_values[r]["dx"] == dx) == list(range(n))
+
+
+@pytest.mark.parametrize("ens_dx, needle", [
+    ("fine", "'ensemble.dx' = 'fine' is not allowed: the word must be 'finest'"),
+    ([0.01], "'ensemble.dx' = 0.01 must be one of sweep.dx"),
+])
+def test_ensemble_dx_errors_name_the_key(ens_dx, needle):
+    with pytest.raises(S.StudyConfigError, match=re.escape(needle)):
+        cfg = S.check_config({"case": {"perturbation": 0.05},
+                              "sweep": {"dx": [0.03], "wall_distance": [1.01], "tau": [0.002]},
+                              "ensemble": {"members": 2, "dx": ens_dx}}, S.config_schema())
+        S.Study.from_config(cfg)
 
 
 @pytest.mark.parametrize("case, needle", [({"dx": 0.03}, "perturbation > 0"),

@@ -135,14 +135,28 @@ def test_dry_run_default(wf):
     c = _job_counts(r.stdout)
     full = yaml.safe_load((wf / "config/config.yaml").read_text())
     cfg, ens = full["sweep"], full["ensemble"]
-    # every dx runs member 0; the ensemble's dx run all members
-    n_runs = len(cfg["wall_distance"]) * (len(cfg["dx"]) + len(ens["dx"]) * (ens["members"] - 1))
+    # every dx runs member 0; the ensemble's dx (the finest) run all members
+    assert ens["dx"] == "finest"
+    n_runs = len(cfg["wall_distance"]) * (len(cfg["dx"]) + (ens["members"] - 1))
     assert c["simulate"] == n_runs
     assert c["filter"] == c["metrics"] == n_runs * len(cfg["tau"])
     assert c["warmup"] == 1 and c["aggregate"] == 1 and c["answer"] == 1 and c["fig_answer"] == 1
     assert c["fig_pressure_map"] == len(cfg["dx"])
     assert "results/runs/dx~0.014/wall_distance~1.01/member~0/run.nc" in r.stdout
     assert "results/filtered/dx~0.01/wall_distance~1.01/member~4/tau~0.002/filtered.nc" in r.stdout
+
+
+def test_a_config_of_ones_own_that_sets_only_the_sweep_runs(wf):
+    """Snakemake merges --configfile over config/config.yaml: its ensemble.dx ('finest') follows the
+    user's sweep.dx (a literal list there would survive the merge and name a dx the sweep lacks)."""
+    (wf / "my.yaml").write_text("sweep:\n  dx: [0.012, 0.008]\n  wall_distance: [0.6, 1.01]\n  tau: [0.004]\n")
+    r = snakemake(wf, "-n", "--cores", "2", "--configfile", "my.yaml")
+    assert r.returncode == 0, r.stderr + r.stdout
+    members = yaml.safe_load((wf / "config/config.yaml").read_text())["ensemble"]["members"]
+    assert _job_counts(r.stdout)["simulate"] == 2 * (2 + members - 1)
+    assert f"results/runs/dx~0.008/wall_distance~1.01/member~{members - 1}/run.nc" in r.stdout
+    assert "results/runs/dx~0.012/wall_distance~1.01/member~0/run.nc" in r.stdout
+    assert "dx~0.012/wall_distance~1.01/member~1/" not in r.stdout
 
 
 def test_dry_run_test_config(wf):

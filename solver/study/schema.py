@@ -160,10 +160,11 @@ def config_schema(parameters: Mapping | None = None) -> dict:
         {"members": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 1, "unit": "1",
                      "description": "number of ensemble members per case (1: no ensemble, no member "
                                     "dimension)"},
-         "dx": {"type": ["array", "null"], "minItems": 1, "uniqueItems": True,
-                "items": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1.0}, "default": None,
-                "unit": "m", "description": "particle spacings that run every member (each must be one "
-                "of sweep.dx; the others run member 0 only); null: every dx"}})
+         "dx": {"type": ["string", "array", "null"], "pattern": "^(finest)$", "minItems": 1, "uniqueItems": True,
+                "items": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1.0}, "default": "finest",
+                "unit": "m", "description": "particle spacings that run every member (the others run member 0 "
+                "only): 'finest' (the smallest of sweep.dx, whatever the sweep), a list (each one of sweep.dx), "
+                "or null (every dx)"}})
     answer = obj(
         "the study's answer (results/answer.nc, answer.md, figures/answer.png; solver.post.answer)",
         {"tau": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "default": None, "unit": "s",
@@ -331,6 +332,10 @@ def _message(err, schema) -> str:
         return f"config key '{where}' must be a non-empty list, got {val!r}{info}"
     if err.validator == "uniqueItems":
         return f"config key '{where}' lists a value twice: {val!r}"
+    if err.validator == "pattern":
+        words = err.validator_value.strip("^$()").split("|")
+        return (f"config key '{where}' = {val!r} is not allowed: the word must be "
+                f"{' or '.join(repr(w) for w in words)}{info}")
     if err.validator == "required":
         return f"config key '{where}' misses required key: {err.message}"
     return f"config key '{where}': {err.message}"

@@ -111,7 +111,7 @@ class Study:
             _check_ensemble(base, sweep, members)
         study = cls(config=cfg, run_dims=run_dims, taus=taus)
         seen: dict[str, str] = {}
-        ens_dx = (cfg.get("ensemble") or {}).get("dx")
+        ens_dx = ensemble_dx(cfg)
         for combo in itertools.product(*(sweep[d] for d in case_dims), range(members)):
             values = {d: _canonical(params[d], v) for d, v in zip(case_dims, combo)}
             if combo[-1] > 0 and ens_dx is not None and not any(
@@ -146,7 +146,7 @@ class Study:
             for d in ens_dx:
                 if not any(math.isclose(float(d), float(v), rel_tol=1e-9) for v in sweep["dx"]):
                     raise StudyConfigError(f"config key 'ensemble.dx' = {d} must be one of sweep.dx {sweep['dx']} "
-                                           "(a config file that changes sweep.dx sets ensemble.dx too; null: every dx)")
+                                           "(or 'finest': the smallest sweep.dx; null: every dx)")
         return study
 
     # -- names ---------------------------------------------------------------------------------
@@ -229,6 +229,17 @@ class Study:
 
     def max_t_end(self) -> float:
         return max(float(c.get("t_end", 8.0)) for c in self.runs.values())
+
+
+def ensemble_dx(config: Mapping) -> list[float] | None:
+    """The dx that run every ensemble member: config ``ensemble.dx`` with 'finest' (the default)
+    resolved to the smallest of ``sweep.dx``; None: every dx."""
+    value = (config.get("ensemble") or {}).get("dx", "finest")
+    if value == "finest":
+        return [min(float(d) for d in config["sweep"]["dx"])]
+    if isinstance(value, str):
+        raise StudyConfigError(f"config key 'ensemble.dx' = {value!r} must be 'finest', a list of sweep.dx or null")
+    return None if value is None else [float(d) for d in value]
 
 
 def _check_ensemble(base: Mapping, sweep: Mapping, members: int) -> None:

@@ -666,18 +666,21 @@ properties:
         description: 'number of ensemble members per case (1: no ensemble, no member dimension)'
       dx:
         type:
+        - string
         - array
         - 'null'
+        pattern: ^(finest)$
         minItems: 1
         uniqueItems: true
         items:
           type: number
           exclusiveMinimum: 0.0
           maximum: 1.0
-        default: null
+        default: finest
         unit: m
-        description: 'particle spacings that run every member (each must be one of sweep.dx; the others
-          run member 0 only); null: every dx'
+        description: 'particle spacings that run every member (the others run member 0 only): ''finest''
+          (the smallest of sweep.dx, whatever the sweep), a list (each one of sweep.dx), or null (every
+          dx)'
     default: {}
   answer:
     type: object
