@@ -8,7 +8,9 @@ results/, logs/ and .snakemake/ are never touched. The ``workflow``-marked tests
 
 from __future__ import annotations
 
+import base64
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -109,6 +111,70 @@ def test_default_configs_validate():
         if name == "config/paper.yaml":
             assert 0.003 in cfg["sweep"]["dx"] and len(cfg["sweep"]["wall_distance"]) >= 7
         assert st.runs
+
+
+def _documented_outputs(text: str) -> list[re.Pattern]:
+    """The path patterns of config/README.md's "Outputs" block (``<x>``: any part, ``{a, b}``: each)."""
+    block = text.split("\n## Outputs\n", 1)[1].split("```\n", 1)[1].split("```", 1)[0]
+    out = []
+    for line in block.splitlines():
+        path = line.split("  #", 1)[0].strip()
+        if not path:
+            continue
+        m = re.match(r"(.*)\{(.*)\}(.*)$", path)
+        for variant in ([m.group(1) + v.strip() + m.group(3) for v in m.group(2).split(",")] if m else [path]):
+            out.append(re.compile("".join(".+" if part.startswith("<") else re.escape(part)
+                                          for part in re.split(r"(<[^>]+>)", variant))))
+    return out
+
+
+def test_config_readme_lists_every_output_of_the_default_study(wf):
+    """Every file the default target makes (each job's output and benchmark in `snakemake -n
+    --forceall`, rule all's inputs) matches a line of config/README.md's Outputs block."""
+    r = snakemake(wf, "-n", "--forceall", "--cores", "2")
+    assert r.returncode == 0, r.stderr + r.stdout
+    files = set()
+    for line in r.stdout.splitlines():
+        key, _, rest = line.strip().partition(": ")
+        if key in ("output", "benchmark"):
+            files.update(f.strip() for f in rest.split(","))
+    assert {"results/study.nc", "results/answer.nc", "results/answer.md", "results/figures/answer.png"} <= files
+    patterns = _documented_outputs((ROOT / "config" / "README.md").read_text())
+    undocumented = sorted(f for f in files if not any(p.fullmatch(f) for p in patterns))
+    assert not undocumented, undocumented
+
+
+def test_config_readme_validation_block_is_the_default_config():
+    """The `validation:` block that config/README.md shows is the one of config/config.yaml."""
+    text = (ROOT / "config" / "README.md").read_text()
+    shown = [yaml.safe_load(b) for b in re.findall(r"```yaml\n(.*?)```", text, re.S)]
+    shown = [b["validation"] for b in shown if isinstance(b, dict) and "validation" in b]
+    assert shown == [yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["validation"]]
+
+
+def test_workflow_extra_has_what_the_report_needs():
+    """`pip install -e '.[workflow]'` (the quick start) gives `snakemake --report` every package it
+    asks for ("Python package X must be installed to create reports") that snakemake itself does
+    not require."""
+    import importlib.metadata as md
+
+    import snakemake
+
+    tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
+
+    asked = set()
+    for path in Path(snakemake.__file__).parent.joinpath("report").rglob("*.py"):
+        asked |= set(re.findall(r"Python package (\w+) must be installed", path.read_text()))
+    assert "pygments" in asked  # the check finds what it looks for
+
+    def names(reqs):
+        return {re.split(r"[\s<>=!~;\[]", r, maxsplit=1)[0].lower() for r in reqs}
+
+    deps = names(r for r in md.requires("snakemake") or [] if "extra ==" not in r)
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    for extra in ("workflow", "test"):
+        missing = {a.lower() for a in asked} - deps - names(extras[extra])
+        assert not missing, (extra, missing)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -332,16 +398,26 @@ def _dry_run_jobs(wf: Path, env: dict) -> dict[str, int]:
     return _job_counts(r.stdout)
 
 
-@pytest.mark.workflow
-def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
     """The real solver on .test/config.yaml (dx 0.03/0.025 m, 2 distances, 2 tau, T_end ~ 3.5),
-    run with the README's plain command; then what `snakemake -n` lists after an edit of each
-    layer of the package (the rerun rule, profiles/default + the layer hashes of common.smk)."""
-    env = _copy_package(tmp_path / "src")
+    run once with the README's plain command for the tests below (study, rerun rule, report, the
+    README's Python snippet); the package is a copy that a test may edit (and restores)."""
+    base = tmp_path_factory.mktemp("tiny")
+    wf = copy_workflow(base / "wf")
+    env = _copy_package(base / "src")
     t0 = time.perf_counter()
     r = snakemake(wf, "--cores", "2", "--configfile", ".test/config.yaml", timeout=900, env=env)
     elapsed = time.perf_counter() - t0
     assert r.returncode == 0, r.stderr[-6000:]
+    return {"wf": wf, "env": env, "pkg": base / "src" / "solver", "elapsed": elapsed}
+
+
+@pytest.mark.workflow
+def test_end_to_end_tiny_and_rerun_rule_per_layer(tiny):
+    """The tiny run's outputs; then what `snakemake -n` lists after an edit of each layer of the
+    package (the rerun rule, profiles/default + the layer hashes of common.smk)."""
+    wf, env, elapsed = tiny["wf"], tiny["env"], tiny["elapsed"]
     _check_study(wf / "results" / "study.nc", 2, 2, 2, members={0.03: 1, 0.025: 2})
     ans = xr.open_dataset(wf / "results" / "answer.nc", engine="netcdf4")
     try:
@@ -363,7 +439,7 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
     print(f"tiny end-to-end run: {elapsed:.1f} s")
 
     assert _dry_run_jobs(wf, env) == {}
-    pkg = tmp_path / "src" / "solver"
+    pkg = tiny["pkg"]
     figures = {"fig_peaks_vs_distance", "fig_force_history", "fig_tau_sensitivity", "fig_dx_convergence",
                "fig_pressure_map", "fig_answer"}
     post = {"filter", "metrics", "aggregate", "answer"} | figures
@@ -387,6 +463,92 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
     with open(wf / "workflow" / "scripts" / "plot_study.py", "a") as fh:
         fh.write("# edited\n")
     assert _dry_run_jobs(wf, env) == {}
+
+
+#: one embedded file of a Snakemake report: "data_uri": "data:<mime>;charset=utf8;filename=<name>;base64,<data>"
+_REPORT_FILE = re.compile(r'"data_uri":\s*"data:([^;",]+)((?:;[a-z]+=[^;",]*)*);base64,([A-Za-z0-9+/=]+)"')
+
+
+def _report_files(html: str) -> dict[str, list[bytes]]:
+    """file name -> the decoded contents of every file embedded in a Snakemake report."""
+    out: dict[str, list[bytes]] = {}
+    for _, params, data in _REPORT_FILE.findall(html):
+        name = dict(p.split("=", 1) for p in params.strip(";").split(";") if "=" in p).get("filename")
+        out.setdefault(name, []).append(base64.b64decode(data))
+    return out
+
+
+@pytest.mark.workflow
+def test_report_of_the_tiny_run_holds_every_figure_and_the_answer(tiny):
+    """`snakemake --report` after the tiny run (the README's command): the HTML embeds every
+    figure of rule all and results/answer.md byte for byte."""
+    wf = tiny["wf"]
+    rep = snakemake(wf, "--configfile", ".test/config.yaml", "--report", "results/report.html", env=tiny["env"])
+    assert rep.returncode == 0, rep.stderr[-3000:]
+    html = (wf / "results" / "report.html").read_text(errors="replace")
+    embedded = _report_files(html)
+    figures = sorted((wf / "results" / "figures").rglob("*.png"))
+    assert sorted(p.name for p in figures) == ["answer.png", "dx_convergence.png", "dx~0.025.png", "dx~0.03.png",
+                                               "force_history.png", "peaks_vs_distance.png", "tau_sensitivity.png"]
+    for path in [*figures, wf / "results" / "answer.md"]:
+        assert path.read_bytes() in embedded.get(path.name, []), f"{path.name} is not in the report"
+    assert (wf / "results" / "answer.md").read_text().startswith("# Wall loads")
+
+
+def _python_blocks(text: str) -> list[str]:
+    return re.findall(r"```python\n(.*?)```", text, re.S)
+
+
+def _run_snippet(code: str, cwd: Path):
+    """Run a Python snippet in ``cwd`` (matplotlib without a display); its namespace."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    here = os.getcwd()
+    ns: dict = {}
+    try:
+        os.chdir(cwd)
+        exec(compile(code, "snippet", "exec"), ns)
+    finally:
+        os.chdir(here)
+    return ns
+
+
+@pytest.mark.workflow
+def test_readme_python_snippet_runs_on_the_tiny_answer(tiny, capsys):
+    """The README's Python snippet (results/answer.nc, results/study.nc) runs on the tiny run's files."""
+    import matplotlib.pyplot as plt
+
+    code = _python_blocks((ROOT / "README.md").read_text())[0]
+    assert "results/answer.nc" in code
+    _run_snippet(code, tiny["wf"])
+    plt.close("all")
+    assert "wall_distance" in capsys.readouterr().out
+
+
+@pytest.mark.workflow
+def test_answer_snippet_figure_has_its_title_and_labels_inside(tiny, capsys):
+    """docs/answer_snippet.py (the README snippet of issue 22): the title, axis labels and tick labels
+    lie inside the saved figure and the y label is one line (xarray's automatic labels ran to four
+    lines and cut the title off)."""
+    import matplotlib.pyplot as plt
+
+    ns = _run_snippet((ROOT / "docs" / "answer_snippet.py").read_text(), tiny["wf"])
+    fig, ax = ns["fig"], ns["ax"]
+    assert (tiny["wf"] / "Phi_fallback_max.png").stat().st_size > 10000
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    box = fig.bbox
+    texts = [ax.title, ax.xaxis.label, ax.yaxis.label, *ax.get_xticklabels(), *ax.get_yticklabels()]
+    assert ax.get_title() and ax.get_xlabel() and ax.get_ylabel()
+    for t in texts:
+        if not t.get_text():
+            continue
+        e = t.get_window_extent(renderer)
+        assert e.x0 >= box.x0 - 1 and e.x1 <= box.x1 + 1 and e.y0 >= box.y0 - 1 and e.y1 <= box.y1 + 1, t.get_text()
+    assert "\n" not in ax.get_ylabel() and "\n" not in ax.get_title()
+    plt.close("all")
+    assert "wall_distance" in capsys.readouterr().out
 
 
 @pytest.mark.workflow

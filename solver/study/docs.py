@@ -70,3 +70,66 @@ def replace_block(text: str, name: str, content: str) -> str:
     if i < 0 or j < i:
         raise ValueError(f"markers {begin} ... {end} not found")
     return text[: i + len(begin)] + "\n" + content.strip() + "\n" + text[j:]
+
+
+#: the study config files described in config/README.md (path relative to the repository) -> what
+#: they are for; the numbers of each row are read from the file itself
+STUDY_CONFIGS = {
+    "config/config.yaml": "the default study, `snakemake --cores 2`",
+    "config/paper.yaml": "the paper's resolution (cluster size), `--configfile config/paper.yaml`",
+    "config/lobovsky_ensemble.yaml": "an ensemble of the Lobovský case, target `ensemble_validation`",
+    ".test/config.yaml": "the tiny end-to-end test (tests/test_workflow.py), `--configfile .test/config.yaml`",
+}
+
+
+def _mm(values) -> str:
+    return ", ".join(f"{1000 * float(v):g}" for v in values) + " mm"
+
+
+def _ms(values) -> str:
+    return ", ".join(f"{1000 * float(v):g}" for v in values) + " ms"
+
+
+def study_config_table(root) -> str:
+    """Markdown table of the study config files (config/README.md): for each, its sweep, ensemble,
+    number of simulations and validation dx, read from the file merged over config/config.yaml as
+    Snakemake merges a --configfile (so the table cannot drift from the files)."""
+    from pathlib import Path
+
+    import yaml
+
+    from .schema import check_config
+    from .sweep import Study, ensemble_dx
+
+    root = Path(root)
+    default = yaml.safe_load((root / "config" / "config.yaml").read_text())
+    schema = config_schema()
+    h = _parameters()["column_height"].default
+    rows = ["| file | what | dx | wall distance L | tau | ensemble | simulations | validation dx |",
+            "|---|---|---|---|---|---|---|---|"]
+    for name, what in STUDY_CONFIGS.items():
+        cfg = _merge(default, yaml.safe_load((root / name).read_text()))
+        cfg = check_config(cfg, schema)
+        st = Study.from_config(cfg)
+        sw, members = cfg["sweep"], cfg["ensemble"]["members"]
+        height = float(cfg["case"].get("column_height", h))
+        dist = [float(v) for v in sw["wall_distance"]]
+        L = (f"{len(dist)}: " + ", ".join(f"{v:g}" for v in dist) + " m (L/H = "
+             + ", ".join(f"{v / height:.3g}" for v in dist) + ")")
+        if members > 1:
+            at = ensemble_dx(cfg)
+            where = "every dx" if at is None else "dx = " + _mm(at)
+            ens = f"{members} members at {where}" + ("" if at is None else " (member 0 elsewhere)")
+        else:
+            ens = "none"
+        rows.append(f"| `{name}` | {what} | {_mm(sw['dx'])} | {L} | {_ms(sw['tau'])} | {ens} | {len(st.runs)} | "
+                    f"{_mm(cfg['validation']['dx'])} |")
+    return "\n".join(rows)
+
+
+def _merge(base: Mapping, over: Mapping) -> dict:
+    """``over`` merged into ``base`` key by key, as Snakemake merges a --configfile."""
+    out = dict(base)
+    for key, val in (over or {}).items():
+        out[key] = _merge(out[key], val) if isinstance(val, Mapping) and isinstance(out.get(key), Mapping) else val
+    return out

@@ -1,5 +1,6 @@
-"""Write (or --check) the files generated from solver.config.PARAMETERS: the workflow's config
-schema and the key tables of README.md and config/README.md.
+"""Write (or --check) the files generated from solver.config.PARAMETERS and the study configs: the
+workflow's config schema, the key tables of README.md and config/README.md and the table of the
+study config files in config/README.md.
 
     python workflow/scripts/make_schema.py           # regenerate
     python workflow/scripts/make_schema.py --check   # exit 1 when a file is out of date
@@ -9,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from solver.study.docs import case_parameter_table, replace_block, study_key_table
+from solver.study.docs import case_parameter_table, replace_block, study_config_table, study_key_table
 from solver.study.schema import schema_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -22,7 +23,8 @@ def generated(root: Path = ROOT) -> dict[Path, str]:
     return {
         root / "workflow" / "schemas" / "config.schema.yaml": schema_yaml(),
         readme: replace_block(readme.read_text(), "parameters", case_parameter_table()),
-        config_readme: replace_block(config_readme.read_text(), "study-keys", study_key_table()),
+        config_readme: replace_block(replace_block(config_readme.read_text(), "study-keys", study_key_table()),
+                                     "study-configs", study_config_table(root)),
     }
 
 
