@@ -539,14 +539,13 @@ def test_answer_snippet_figure_has_its_title_and_labels_inside(tiny, capsys):
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     box = fig.bbox
-    texts = [ax.title, ax.xaxis.label, ax.yaxis.label, *ax.get_xticklabels(), *ax.get_yticklabels()]
     assert ax.get_title() and ax.get_xlabel() and ax.get_ylabel()
-    for t in texts:
-        if not t.get_text():
-            continue
-        e = t.get_window_extent(renderer)
-        assert e.x0 >= box.x0 - 1 and e.x1 <= box.x1 + 1 and e.y0 >= box.y0 - 1 and e.y1 <= box.y1 + 1, t.get_text()
-    assert "\n" not in ax.get_ylabel() and "\n" not in ax.get_title()
+    # the title, the labels and every drawn tick label (the axes' tight box holds them all)
+    boxes = {"title": ax.title.get_window_extent(renderer), "x label": ax.xaxis.label.get_window_extent(renderer),
+             "y label": ax.yaxis.label.get_window_extent(renderer), "axes": ax.get_tightbbox(renderer)}
+    for name, e in boxes.items():
+        assert e.x0 >= box.x0 - 1 and e.x1 <= box.x1 + 1 and e.y0 >= box.y0 - 1 and e.y1 <= box.y1 + 1, name
+    assert "\n" not in ax.get_ylabel() and "\n" not in ax.get_title() and not ax.get_title().endswith("...")
     plt.close("all")
     assert "wall_distance" in capsys.readouterr().out
 
