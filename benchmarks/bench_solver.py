@@ -14,6 +14,12 @@ process. ``--dx`` and ``--threads`` choose the rows; ``--t-end`` may be given pe
 
     python benchmarks/bench_solver.py --mode rest sustained --dx 0.006 0.003 --threads 1 2
 
+``--load N`` measures each row beside N other solver processes on 2 threads each (the Lobovsky
+case at the row's dx, started before the row and stopped after it): a busy machine, as when a
+case runs beside the test suite or a second case (the ``load`` column). ``--env KEY=VALUE``
+sets a variable in the measured row's process only (e.g. ``OMP_WAIT_POLICY=ACTIVE`` to compare
+the threading layer's wait policies).
+
 ``--json FILE`` keeps the rows; ``--markdown PAGE`` writes the table into PAGE between the
 markers ``<!-- speed:begin -->`` and ``<!-- speed:end -->`` (docs/speed.md), with the date, the
 commit and the command; ``--from-json FILE`` renders stored rows instead of measuring:
@@ -32,8 +38,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-HEADER = ("mode", "dx [mm]", "T_end", "fluid", "total", "threads", "steps", "list builds", "loop [s]",
-          "ms/step", "M particle-steps/s", "peak RSS [MiB]")
+HEADER = ("mode", "dx [mm]", "T_end", "fluid", "total", "threads", "load", "env", "steps", "list builds",
+          "loop [s]", "ms/step", "M particle-steps/s", "peak RSS [MiB]")
 
 
 def child(mode: str, dx: float, threads: int, steps: int, t_end: float) -> dict:
@@ -65,6 +71,9 @@ def main():
     ap.add_argument("--steps", type=int, default=300, help="steps of the rest mode")
     ap.add_argument("--t-end", type=float, nargs="+", default=[8.0],
                     help="T_end of the sustained mode: one value, or one per --dx")
+    ap.add_argument("--load", type=int, default=0, help="other 2-thread solver processes running beside each row")
+    ap.add_argument("--env", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="environment of the measured rows' processes only")
     ap.add_argument("--json", help="also write the rows (with date, commit, machine, command) to this JSON file")
     ap.add_argument("--markdown", metavar="PAGE",
                     help="write the table between <!-- speed:begin/end --> in this page (docs/speed.md)")
@@ -91,7 +100,8 @@ def main():
 def row_text(r: dict) -> str:
     """One table row of a measured row."""
     return (f"| {r['mode']} | {1e3 * r['dx']:g} | {r['t_end']:.3g} | {r['n_fluid']} | {r['n_total']} | "
-            f"{r['threads']} | {r['steps']} | {r['builds']} | {r['loop_s']:.1f} | "
+            f"{r['threads']} | {r.get('load', 0)} | {r.get('env') or '-'} | {r['steps']} | {r['builds']} | "
+            f"{r['loop_s']:.1f} | "
             f"{1e3 * r['loop_s'] / r['steps']:.2f} | {r['rate'] / 1e6:.2f} | {r['peak_mib']:.0f} |")
 
 
@@ -142,12 +152,28 @@ def measure(args) -> list[dict]:
         for dx, t_end in zip(args.dx, t_ends):
             for threads in args.threads:
                 spec = dict(mode=mode, dx=dx, threads=threads, steps=args.steps, t_end=t_end)
-                out = subprocess.run([sys.executable, __file__, "--child", json.dumps(spec)], check=True,
-                                     capture_output=True, text=True, env=dict(os.environ))
-                r = json.loads(out.stdout.strip().splitlines()[-1])
+                env = dict(os.environ, **dict(kv.split("=", 1) for kv in args.env))
+                load = [_load_process(dx) for _ in range(args.load)]
+                try:
+                    out = subprocess.run([sys.executable, __file__, "--child", json.dumps(spec)], check=True,
+                                         capture_output=True, text=True, env=env)
+                finally:
+                    for q in load:
+                        q.kill()
+                        q.wait()
+                r = dict(json.loads(out.stdout.strip().splitlines()[-1]), load=args.load, env=" ".join(args.env))
                 rows.append(r)
                 print(row_text(r), flush=True)
     return rows
 
 if __name__ == "__main__":
     main()
+
+
+def _load_process(dx: float) -> subprocess.Popen:
+    """A solver run on 2 threads (the Lobovsky case at dx, long enough to outlast a row)."""
+    code = ("import numba; numba.set_num_threads(2)\n"
+            "from solver.config import Case\nfrom solver.sph.simulate import simulate\n"
+            f"simulate(Case.from_dict({{'geometry': {{'dx': {dx!r}}}, 'numerics': {{'t_end': 100.0}},"
+            " 'output': {'snapshot_T': []}}), progress=False)")
+    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

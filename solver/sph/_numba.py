@@ -1,4 +1,17 @@
-"""The one shared option set for every jitted kernel, and the one LLVM helper they share."""
+"""The one shared option set for every jitted kernel, and the one LLVM helper they share.
+
+Threads that wait: Numba's OpenMP threading layer is libgomp, which by default spins at the end of
+every parallel region before it sleeps. A time step runs several short parallel regions, so on a
+busy machine (a second case, the test suite) the spinning threads take the cores from the thread
+that the others wait for: a 20 mm case took 46-88 s of loop on 2 threads against 0.65 s on one
+(docs/speed.md, "A busy machine"). ``OMP_WAIT_POLICY=PASSIVE`` (set here unless the environment
+sets it; libgomp reads it when Numba loads it, at the first parallel call) makes a waiting thread
+sleep at once. Set ``OMP_WAIT_POLICY=ACTIVE`` before the first parallel call to spin instead.
+"""
+
+import os
+
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 from llvmlite import ir
 from numba import njit, prange, types  # noqa: F401  (njit, prange re-exported for the kernel modules)
