@@ -9,6 +9,7 @@ import xarray as xr
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullFormatter, ScalarFormatter
 
+from ..post.answer import at_tau
 from ..post.phases import PHASES
 from .base import figure, save
 
@@ -42,12 +43,12 @@ def answer_figure(ans: xr.Dataset, path, *, dpi: int = 120) -> Path:
     axes[1].set_ylabel(r"impulse $\int \Phi \, dT$ of the phase [1]")
     if "Phi_first_peak" in ans:
         _series(axes[2], x, ans, "Phi_first_peak", "C0", "first force peak")
-        k, a = float(ans["power_law_exponent"]), float(ans["power_law_prefactor"])
+        k, a = at_tau(ans, "power_law_exponent"), at_tau(ans, "power_law_prefactor")
         if np.isfinite(k) and np.isfinite(a):
             xx = np.geomspace(x.min(), x.max(), 50)
-            lo, hi = float(ans["power_law_exponent_lower"]), float(ans["power_law_exponent_upper"])
+            lo, hi = at_tau(ans, "power_law_exponent_lower"), at_tau(ans, "power_law_exponent_upper")
             axes[2].plot(xx, a * xx ** k, "k:", lw=1.2,
-                         label=f"fit $(L/H)^k$, k = {k:.2f} [{lo:.2f}, {hi:.2f}]")
+                         label=f"fit on converged points, k = {k:.2f} [{lo:.2f}, {hi:.2f}]")
         axes[2].set_xscale("log")
         axes[2].set_yscale("log")
         for axis in (axes[2].xaxis, axes[2].yaxis):
@@ -67,7 +68,8 @@ def answer_figure(ans: xr.Dataset, path, *, dpi: int = 120) -> Path:
     handles += [Line2D([], [], color="0.3", ls="--", lw=1.0, label="pair force (momentum exchange)"),
                 Line2D([], [], color="0.3", marker="o", ls="none", label="trend callable"),
                 Line2D([], [], color="0.3", marker="o", mfc="white", ls="none",
-                       label=f"GCI or spread > {ans.attrs.get('uncertain_limit', 0.2):g}"),
+                       label="not converged (rule in answer.md) or spread "
+                       f"> {ans.attrs.get('uncertain_limit', 0.2):g}"),
                 Line2D([], [], color="0.6", lw=6, alpha=0.4, label="ensemble 2.5-97.5 % and +-GCI")]
     fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8)
     a = ans.attrs

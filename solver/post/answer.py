@@ -1,25 +1,28 @@
 """The study's answer: wall loads per phase versus the wall distance, with their uncertainty.
 
-From ``results/study.nc`` at one filter period tau, for each candidate metric (:data:`CANDIDATES`:
-the per-phase force peaks and impulses of both forces, the first force peak, the corner pressure
-and ``Phi_max``), along ``wall_distance`` (and L/H):
+From ``results/study.nc``, for each candidate metric (:data:`CANDIDATES`: the per-phase force peaks
+and impulses of both forces, the first force peak, the corner pressure and ``Phi_max``), along
+``wall_distance`` (and L/H), at the answer's filter period tau (attribute ``tau``):
 
 * ``<m>``, ``<m>_p2_5``, ``<m>_p97_5``: the ensemble median and 2.5-97.5 % range at the finest dx
-  (no ``member`` dimension: the single run and NaN range);
-* ``<m>_gci``, ``<m>_order``: the grid-convergence index (relative, Celik et al. 2008) and the
-  observed order over the three finest dx of the ensemble median (NaN with fewer than 3 dx or where
-  :func:`solver.post.convergence.grid_convergence` does not apply);
-* ``<m>_lower``/``<m>_upper``: the combined band (ensemble range and +-GCI around the median);
-* ``<m>_uncertain``: 1 where there is no GCI, or the GCI or the relative half-range exceeds
-  :data:`UNCERTAIN_LIMIT`, i.e. a trend through that point cannot be called;
-* for every force metric: the distance of its extreme (largest median) and an interval: the
-  distances whose upper band reaches the extreme's lower band (``<m>_L_extreme``,
-  ``_L_extreme_lower``, ``_L_extreme_upper``, ``_extreme_interior``: 0 when it lies at an end of
-  the sweep, so that no extreme inside the swept range was found);
-* the power law Phi_first_peak = a (L/H)^k fitted in log-log to the medians, with the exponent's
-  interval from the members' own fits (>= 3 members) or +-2 standard errors of the fit;
-* ``dominant_phase``: the phase whose force peak is largest at each distance, and
-  ``phase_change_distance``: where it changes (the "qualitative change" the paper asks about).
+  (no ``member`` dimension: the single run and NaN range); ``<m>_median_lower``/``_upper``: the
+  bootstrap 95 % interval of that median;
+* ``<m>_gci``, ``<m>_order``, ``<m>_convergence_flag``, ``<m>_gci_basis``, ``<m>_converged``:
+  grid convergence over the three finest dx on the ensemble medians or, consistently, on member 0,
+  and the written per-point rule (:mod:`solver.post.answer_stats`, ``RULE``);
+* ``<m>_lower``/``<m>_upper``: the combined band (ensemble range and +-GCI around the median),
+  clipped at the physical bound (a peak is >= 0);
+* ``<m>_uncertain``: 1 where the point does not converge or the relative half-range exceeds
+  :data:`UNCERTAIN_LIMIT`;
+* a peak on the last sample of a run is not a peak: it is NaN before any statistic
+  (``<m>_n_last_sample`` counts them).
+
+Over the ``tau`` dimension (every swept tau), the headline numbers: for every force metric the
+distance of its extreme and its interval (the distances whose band reaches the extreme's lower band
+end), whether it is bracketed, the peak at the extreme with its band; for each phase peak and the
+first peak the power law a (L/H)^k fitted on the converged points only (NaN: not determinable);
+``<m>_..._set_by_filter``: 1 where a headline number's change across tau exceeds its interval.
+``dominant_phase`` and ``phase_change_distance`` at the answer's tau.
 
 Numpy/xarray only; :func:`solver.post.answer_md.answer_markdown` writes the same in sentences and a table.
 """
@@ -32,7 +35,8 @@ from typing import Sequence
 import numpy as np
 import xarray as xr
 
-from .convergence import FLAGS, convergence_over_dx
+from . import answer_stats as S
+from .convergence import FLAGS
 from .phases import PHASES
 from .signals import select_tau
 
@@ -41,12 +45,14 @@ FORCE_CANDIDATES = tuple(f"{f}_{p}_{k}" for f in ("Phi", "Phi_pair") for p in PH
                          for k in ("max", "impulse")) + ("Phi_first_peak", "Phi_pair_first_peak", "Phi_max")
 #: Every candidate metric of the answer.
 CANDIDATES = FORCE_CANDIDATES + tuple(f"P_corner_{p}_max" for p in PHASES)
-#: Relative GCI or relative half-range above which a point's trend cannot be called.
+#: Relative half-range of the ensemble above which a point's trend cannot be called.
 UNCERTAIN_LIMIT = 0.2
-#: Metric of the power-law fit.
+#: Metric of ``power_law_exponent`` (kept beside the per-phase ``<m>_k``).
 POWER_LAW_METRIC = "Phi_first_peak"
-
-
+#: Metrics with a power law per tau (the phase peaks and the first peak).
+POWER_LAW_METRICS = ("Phi_first_peak",) + tuple(f"Phi_{p}_max" for p in PHASES)
+#: A maximum within this of a run's end time T_end [1] lies on its last samples: not a peak.
+LAST_SAMPLE_TOL = 0.01
 def _finest_stats(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.DataArray]:
     fine = da.sel(dx=da["dx"].min())
     if "member" in fine.dims and fine.sizes["member"] > 1:
@@ -59,119 +65,202 @@ def _finest_stats(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.Data
     return fine, xr.full_like(fine, np.nan), xr.full_like(fine, np.nan)
 
 
-def _gci(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.DataArray]:
-    med = da.median("member", skipna=True) if "member" in da.dims else da
-    conv = convergence_over_dx(med)
-    return conv["gci_fine"], conv["order"], conv["flag"]
-
-
-def _extreme(L: np.ndarray, med: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[float, float, float, float]:
-    ok = np.isfinite(med)
-    if not ok.any():
-        return (math.nan,) * 4
-    k = int(np.nanargmax(np.where(ok, med, -np.inf)))
-    floor = lo[k] if np.isfinite(lo[k]) else med[k]
-    top = np.where(np.isfinite(hi), hi, med)
-    reach = ok & (top >= floor)
-    return float(L[k]), float(L[reach].min()), float(L[reach].max()), float(0 < k < L.size - 1)
-
-
-def _fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
-    """log y = log a + k log x: (k, a, standard error of k); NaN with fewer than 3 points."""
-    ok = np.isfinite(x) & np.isfinite(y) & (x > 0) & (y > 0)
-    if ok.sum() < 3:
-        return math.nan, math.nan, math.nan
-    X, Y = np.log(x[ok]), np.log(y[ok])
-    A = np.vstack([X, np.ones_like(X)]).T
-    (k, b), *_ = np.linalg.lstsq(A, Y, rcond=None)
-    n = X.size
-    se = math.nan
-    if n > 2:
-        resid = Y - (k * X + b)
-        se = float(math.sqrt(np.sum(resid ** 2) / (n - 2) / np.sum((X - X.mean()) ** 2)))
-    return float(k), float(math.exp(b)), se
-
-
 def _attrs(units, long_name):
     return {"units": units, "long_name": long_name}
 
 
+def _flag(long_name, meanings):
+    return {"long_name": long_name, "flag_values": np.arange(len(meanings), dtype="i1"),
+            "flag_meanings": " ".join(meanings)}
+
+
+def _time_of(m: str) -> str:
+    return {"Phi_first_peak": "T_first_peak", "Phi_pair_first_peak": "T_Phi_pair_first_peak"}.get(m, f"T_{m}")
+
+
+def without_last_sample(st: xr.Dataset, m: str) -> tuple[xr.DataArray, int]:
+    """``st[m]`` with NaN where its time lies on the run's last samples (T >= T_end - LAST_SAMPLE_TOL):
+    a maximum there is where the record stops, not a peak; and how many such values there were."""
+    da, tm = st[m], _time_of(m)
+    if tm not in st or "t_end" not in st:
+        return da, 0
+    last = st[tm] >= st["t_end"] - LAST_SAMPLE_TOL
+    return da.where(~last), int((last & da.notnull()).sum())
+
+
+def _point_vars(st: xr.Dataset, m: str) -> dict:
+    """The per-point variables of metric ``m`` at one tau (module docstring)."""
+    da, n_last = without_last_sample(st, m)
+    long = st[m].attrs.get("long_name", m)
+    med, lo, hi = _finest_stats(da)
+    pc = S.point_convergence(da.transpose("dx", "wall_distance", *[d for d in da.dims
+                                                                   if d not in ("dx", "wall_distance")]))
+    gci = pc["gci"]
+    band = np.abs(med) * gci.fillna(0.0)
+    bound = S.lower_bound(m)
+    lower = xr.concat([lo, med - band], "k").min("k", skipna=True)
+    upper = xr.concat([hi, med + band], "k").max("k", skipna=True)
+    if math.isfinite(bound):
+        lower = lower.clip(min=bound)
+    half = 0.5 * (hi - lo) / np.abs(med)
+    uncertain = (pc["converged"] == 0) | (half > UNCERTAIN_LIMIT)
+    v = {m: med.assign_attrs(_attrs("1", f"{long}: ensemble median at the finest dx")),
+         f"{m}_p2_5": lo.assign_attrs(_attrs("1", f"{long}: 2.5 % of the ensemble at the finest dx")),
+         f"{m}_p97_5": hi.assign_attrs(_attrs("1", f"{long}: 97.5 % of the ensemble at the finest dx")),
+         f"{m}_median_lower": pc["boot_lower"].isel(dx=0, drop=True).assign_attrs(
+             _attrs("1", f"{m}: lower end of the bootstrap 95 % interval of the median at the finest dx")),
+         f"{m}_median_upper": pc["boot_upper"].isel(dx=0, drop=True).assign_attrs(
+             _attrs("1", f"{m}: upper end of the bootstrap 95 % interval of the median at the finest dx")),
+         f"{m}_gci": gci.assign_attrs(_attrs("1", f"grid convergence index of {m} (relative, fine grid) over the "
+                                                  "three finest dx, on the basis of <m>_gci_basis")),
+         f"{m}_order": pc["order"].assign_attrs(_attrs("1", f"observed order of convergence of {m} in dx")),
+         f"{m}_convergence_flag": pc["flag"].assign_attrs({
+             "long_name": f"grid-convergence class of {m} over the three finest dx",
+             "flag_values": np.array(sorted(FLAGS), "i1"), "flag_meanings": " ".join(FLAGS[k] for k in sorted(FLAGS))}),
+         f"{m}_gci_basis": pc["basis"].assign_attrs(_flag(
+             f"what the GCI of {m} runs over at this point (the same at every dx)", ["member_0", "ensemble_median"])),
+         f"{m}_converged": pc["converged"].assign_attrs(_flag(f"{m} converges at this point: {S.RULE}",
+                                                              ["not_converged", "converged"])),
+         f"{m}_lower": lower.assign_attrs(_attrs("1", f"lower end of {m}'s band: ensemble 2.5 % and median - GCI "
+                                                      f"|median|, clipped at the physical bound {bound:g}")),
+         f"{m}_upper": upper.assign_attrs(_attrs("1", f"upper end of {m}'s band: ensemble 97.5 % and median + GCI "
+                                                      "|median|")),
+         f"{m}_uncertain": uncertain.astype("i1").assign_attrs(_flag(
+             f"1: {m} does not converge at this point, or its ensemble half-range exceeds uncertain_limit",
+             ["trend_callable", "too_uncertain"])),
+         f"{m}_n_last_sample": xr.DataArray(np.int32(n_last), attrs=_attrs("1", f"runs whose {m} fell on the run's last "
+                                                                       "samples (T >= T_end - 0.01): set to NaN"))}
+    return v
+
+
+def _headline(st: xr.Dataset, pv: dict, m: str, L: np.ndarray, x: np.ndarray) -> dict:
+    """Headline numbers of ``m`` at one tau: the extreme and, for POWER_LAW_METRICS, the power law."""
+    out = {}
+    med, lo, hi = pv[m].values, pv[f"{m}_lower"].values, pv[f"{m}_upper"].values
+    if m in FORCE_CANDIDATES:
+        e = S.extreme(L, med, lo, hi)
+        k = e["index"]
+        out.update({"L_extreme": e["L"], "L_extreme_lower": e["lower"], "L_extreme_upper": e["upper"],
+                    "extreme_interior": e["bracketed"], "extreme_edge": e["edge"],
+                    "extreme_value": med[k] if k >= 0 else math.nan,
+                    "extreme_value_lower": lo[k] if k >= 0 else math.nan,
+                    "extreme_value_upper": hi[k] if k >= 0 else math.nan,
+                    "extreme_converged": float(pv[f"{m}_converged"].values[k]) if k >= 0 else math.nan})
+    if m in POWER_LAW_METRICS:
+        conv = pv[f"{m}_converged"].values.astype(bool)
+        kk, a, se = S.fit_power_law(x[conv], med[conv])
+        klo = khi = math.nan
+        da = without_last_sample(st, m)[0]
+        fine = da.sel(dx=da["dx"].min())
+        if math.isfinite(kk) and "member" in fine.dims and fine.sizes["member"] >= 3:
+            fine = fine.transpose("member", "wall_distance").values
+            ks = np.array([S.fit_power_law(x[conv], fine[j][conv])[0] for j in range(fine.shape[0])])
+            ks = ks[np.isfinite(ks)]
+            if ks.size >= 3:
+                klo, khi = (float(v) for v in np.percentile(ks, [2.5, 97.5]))
+        elif math.isfinite(se):
+            klo, khi = kk - 2 * se, kk + 2 * se
+        out.update({"k": kk, "k_lower": klo, "k_upper": khi, "k_prefactor": a, "k_n_points": float(conv.sum())})
+    return out
+
+
+HEADLINE_ATTRS = {
+    "L_extreme": ("m", "wall distance of the largest median {m}"),
+    "L_extreme_lower": ("m", "smallest swept distance whose band top reaches the lower band end of the largest {m}"),
+    "L_extreme_upper": ("m", "largest swept distance whose band top reaches the lower band end of the largest {m}"),
+    "extreme_interior": ("1", "1: the interval of the largest {m} contains neither end of the sweep (bracketed)"),
+    "extreme_edge": ("1", "end of the sweep the interval of the largest {m} reaches: -1 closest, 1 farthest, "
+                          "2 both, 0 none"),
+    "extreme_value": ("1", "largest median {m} (at L_extreme)"),
+    "extreme_value_lower": ("1", "lower band end of {m} at L_extreme"),
+    "extreme_value_upper": ("1", "upper band end of {m} at L_extreme"),
+    "extreme_converged": ("1", "1: {m} converges at L_extreme (the rule of <m>_converged)"),
+    "k": ("1", "exponent k of {m} = a (L/H)^k, log-log least squares on the medians of the converged points "
+               "(NaN: fewer than 3 converged points, not determinable)"),
+    "k_lower": ("1", "lower end of k's interval for {m} (2.5 % of the members' fits, or k - 2 SE)"),
+    "k_upper": ("1", "upper end of k's interval for {m} (97.5 % of the members' fits, or k + 2 SE)"),
+    "k_prefactor": ("1", "prefactor a of the power law of {m}"),
+    "k_n_points": ("1", "converged points the power law of {m} is fitted on"),
+}
+
+
 def build_answer(study: xr.Dataset, tau=None, candidates: Sequence[str] = CANDIDATES) -> xr.Dataset:
-    """The answer dataset of the module docstring from a study dataset (at filter period ``tau``
-    [s], exact, default the study's first tau; see :func:`solver.post.signals.select_tau`)."""
+    """The answer dataset of the module docstring from a study dataset: per-point variables at filter
+    period ``tau`` [s] (exact, default the study's first tau; :func:`solver.post.signals.select_tau`),
+    headline numbers at every swept tau."""
     st, tau_used = select_tau(study, tau)
+    taus = [float(t) for t in study["tau"].values] if "tau" in study.dims else [tau_used]
     H = float(st.attrs.get("column_height", 0.3))
+    rho, g = float(st.attrs.get("rho0", 1000.0)), float(st.attrs.get("g", 9.81))
     L = np.asarray(st["wall_distance"].values, dtype=float)
     out = xr.Dataset(coords={"wall_distance": ("wall_distance", L, _attrs("m", "distance from the water "
                                                                            "column to the downstream wall")),
                              "L_over_H": ("wall_distance", L / H, _attrs("1", "wall distance over the column "
-                                                                          "height L/H"))})
+                                                                          "height L/H")),
+                             "tau": ("tau", np.asarray(taus), _attrs("s", "filter period of the headline numbers"))})
     out.attrs.update({
         "title": "dambreak-sph: wall loads per phase versus wall distance, with uncertainty",
         "Conventions": "CF-1.8", "tau": tau_used, "tau_units": "s",
         "finest_dx": float(st["dx"].min()), "finest_dx_units": "m", "n_dx": int(st.sizes["dx"]),
         "n_members": int(st.sizes.get("member", 1)), "uncertain_limit": UNCERTAIN_LIMIT,
+        "convergence_rule": S.RULE, "column_height": H, "rho0": rho, "g": g,
+        "force_scale_N_per_m": 0.5 * rho * g * H * H, "pressure_scale_kPa": rho * g * H / 1e3,
         "source": "solver.post.answer.build_answer from results/study.nc",
         "comment": "medians and 2.5-97.5 % ranges over ensemble members at the finest dx; GCI over the "
-                   "three finest dx (Celik et al. 2008); phases: solver.post.phases",
+                   "three finest dx (Celik et al. 2008) on ensemble medians or member 0 (<m>_gci_basis); "
+                   "F = Phi * force_scale_N_per_m per unit width, p = P * pressure_scale_kPa; "
+                   "phases: solver.post.phases",
     })
-    present = [m for m in candidates if m in st]
+    dims_ok = {"dx", "wall_distance", "member"}
+    present = [m for m in candidates if m in st and set(st[m].dims) <= dims_ok]
+    heads: dict[str, list] = {}
+    for t in taus:
+        st_t = select_tau(study, t)[0]
+        for m in present:
+            pv = _point_vars(st_t, m)
+            if math.isclose(t, tau_used, rel_tol=1e-6):
+                for name, var in pv.items():
+                    out[name] = var
+            if pv[m].dims == ("wall_distance",):
+                for name, v in _headline(st_t, pv, m, L, L / H).items():
+                    heads.setdefault(f"{m}_{name}", []).append(v)
+    for name, vals in heads.items():
+        m, key = next((m, name[len(m) + 1:]) for m in sorted(present, key=len, reverse=True)
+                      if name.startswith(m + "_") and name[len(m) + 1:] in HEADLINE_ATTRS)
+        u, long = HEADLINE_ATTRS[key]
+        out[name] = xr.DataArray(np.asarray(vals, float), dims="tau", attrs=_attrs(u, long.format(m=m)))
     for m in present:
-        da = st[m]
-        long = da.attrs.get("long_name", m)
-        med, lo, hi = _finest_stats(da)
-        gci, order, flag = _gci(da)
-        out[m] = med.assign_attrs(_attrs("1", f"{long}: ensemble median at the finest dx"))
-        out[f"{m}_p2_5"] = lo.assign_attrs(_attrs("1", f"{long}: 2.5 % of the ensemble at the finest dx"))
-        out[f"{m}_p97_5"] = hi.assign_attrs(_attrs("1", f"{long}: 97.5 % of the ensemble at the finest dx"))
-        out[f"{m}_gci"] = gci.assign_attrs(_attrs("1", f"grid convergence index of {m} (relative, fine grid)"))
-        out[f"{m}_order"] = order.assign_attrs(_attrs("1", f"observed order of convergence of {m} in dx"))
-        out[f"{m}_convergence_flag"] = flag.assign_attrs({
-            "long_name": f"grid-convergence class of {m} over the three finest dx",
-            "flag_values": np.array(sorted(FLAGS), "i1"), "flag_meanings": " ".join(FLAGS[k] for k in sorted(FLAGS))})
-        band = np.abs(med) * gci.fillna(0.0)
-        out[f"{m}_lower"] = xr.concat([lo, med - band], "k").min("k", skipna=True).assign_attrs(
-            _attrs("1", f"lower end of {m}'s band: ensemble 2.5 % and median - GCI |median|"))
-        out[f"{m}_upper"] = xr.concat([hi, med + band], "k").max("k", skipna=True).assign_attrs(
-            _attrs("1", f"upper end of {m}'s band: ensemble 97.5 % and median + GCI |median|"))
-        half = 0.5 * (hi - lo) / np.abs(med)
-        uncertain = gci.isnull() | (gci > UNCERTAIN_LIMIT) | (half > UNCERTAIN_LIMIT)
-        out[f"{m}_uncertain"] = uncertain.astype("i1").assign_attrs(
-            {"long_name": f"1: the GCI or the ensemble spread of {m} exceeds uncertain_limit (or no GCI)",
-             "flag_values": np.array([0, 1], "i1"), "flag_meanings": "trend_callable too_uncertain"})
-        if m in FORCE_CANDIDATES and out[m].dims == ("wall_distance",):
-            Ls, lo_L, hi_L, interior = _extreme(L, out[m].values, out[f"{m}_lower"].values, out[f"{m}_upper"].values)
-            out[f"{m}_L_extreme"] = xr.DataArray(Ls, attrs=_attrs("m", f"wall distance of the largest {m}"))
-            out[f"{m}_L_extreme_lower"] = xr.DataArray(lo_L, attrs=_attrs("m", f"smallest distance whose band "
-                                                                               f"reaches the largest {m}"))
-            out[f"{m}_L_extreme_upper"] = xr.DataArray(hi_L, attrs=_attrs("m", f"largest distance whose band "
-                                                                               f"reaches the largest {m}"))
-            out[f"{m}_extreme_interior"] = xr.DataArray(interior, attrs={
-                "units": "1", "long_name": f"1: the largest {m} lies inside the swept distances, 0: at an end"})
-    _power_law(st, out, L / H)
+        for key in ("L_extreme", "extreme_value", "k"):
+            if f"{m}_{key}" in out:
+                flag = S.set_by_filter(out[f"{m}_{key}"].values, out[f"{m}_{key}_lower"].values,
+                                       out[f"{m}_{key}_upper"].values)
+                out[f"{m}_{key}_set_by_filter"] = xr.DataArray(flag, attrs=_attrs(
+                    "1", f"1: {m}_{key} at some tau lies outside its interval at another tau (set by the filter); "
+                         "NaN: fewer than 2 tau"))
+    if f"{POWER_LAW_METRIC}_k" in out:
+        for suffix, key in (("", "k"), ("_lower", "k_lower"), ("_upper", "k_upper"), ("_prefactor", "k_prefactor")):
+            out[f"power_law_exponent{suffix}" if suffix != "_prefactor" else "power_law_prefactor"] = \
+                out[f"{POWER_LAW_METRIC}_{key}"].copy()
+    _negative_force(st, out)
     _dominant_phase(out, L)
     return out
 
 
-def _power_law(st: xr.Dataset, out: xr.Dataset, x: np.ndarray) -> None:
-    nan = math.nan
-    k = a = lo = hi = nan
-    if POWER_LAW_METRIC in out and out[POWER_LAW_METRIC].dims == ("wall_distance",):
-        k, a, se = _fit(x, out[POWER_LAW_METRIC].values)
-        fine = st[POWER_LAW_METRIC].sel(dx=st["dx"].min())
-        if "member" in fine.dims and fine.sizes["member"] >= 3:
-            ks = [_fit(x, fine.isel(member=j).values)[0] for j in range(fine.sizes["member"])]
-            ks = np.asarray([v for v in ks if np.isfinite(v)])
-            if ks.size >= 3:
-                lo, hi = (float(v) for v in np.percentile(ks, [2.5, 97.5]))
-        elif math.isfinite(se):
-            lo, hi = k - 2 * se, k + 2 * se
-    out["power_law_exponent"] = xr.DataArray(k, attrs=_attrs("1", f"exponent k of {POWER_LAW_METRIC} = a (L/H)^k "
-                                                                  "(log-log least squares on the medians)"))
-    out["power_law_exponent_lower"] = xr.DataArray(lo, attrs=_attrs("1", "lower end of k's interval (2.5 % of "
-                                                                         "the members' fits, or k - 2 SE)"))
-    out["power_law_exponent_upper"] = xr.DataArray(hi, attrs=_attrs("1", "upper end of k's interval"))
-    out["power_law_prefactor"] = xr.DataArray(a, attrs=_attrs("1", "prefactor a of the power law"))
+def _negative_force(st: xr.Dataset, out: xr.Dataset) -> None:
+    """Episodes of Phi < 0 in the filtered force history at the answer's tau (contiguous stretches)."""
+    if "Phi" not in st or "T" not in st["Phi"].dims:
+        return
+    phi = st["Phi"].transpose(..., "T").values.reshape(-1, st.sizes["T"])
+    neg = np.nan_to_num(phi, nan=0.0) < 0
+    starts = (neg[:, 1:] & ~neg[:, :-1]).sum(axis=1) + neg[:, 0]
+    ran = np.isfinite(phi).any(axis=1)
+    out["negative_force_episodes"] = xr.DataArray(np.int32(starts[ran].sum()), attrs=_attrs(
+        "1", "stretches of filtered Phi < 0 over all runs at the answer's tau"))
+    out["negative_force_runs"] = xr.DataArray(np.int32((starts[ran] > 0).sum()), attrs=_attrs(
+        "1", "runs whose filtered Phi goes below 0 at the answer's tau"))
+    out["Phi_min"] = xr.DataArray(float(np.nanmin(phi[ran])) if ran.any() else math.nan, attrs=_attrs(
+        "1", "most negative filtered Phi over all runs at the answer's tau"))
+    out.attrs["n_runs"] = int(ran.sum())
 
 
 def _dominant_phase(out: xr.Dataset, L: np.ndarray) -> None:
@@ -191,3 +280,13 @@ def _dominant_phase(out: xr.Dataset, L: np.ndarray) -> None:
             break
     out["phase_change_distance"] = xr.DataArray(change, attrs=_attrs(
         "m", "first distance where the dominant phase changes (midpoint of the two distances; NaN: none)"))
+
+
+def at_tau(ans: xr.Dataset, name: str, tau=None) -> float:
+    """A headline number of the answer at filter period ``tau`` [s] (default the answer's tau)."""
+    da = ans[name]
+    if "tau" not in da.dims:
+        return float(da)
+    t = float(ans.attrs["tau"]) if tau is None else float(tau)
+    j = int(np.argmin(np.abs(ans["tau"].values - t)))
+    return float(da.isel(tau=j))

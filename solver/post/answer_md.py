@@ -1,6 +1,7 @@
 """``results/answer.md``: the answer dataset (:mod:`solver.post.answer`) in sentences and tables.
 
-Every number is read from the dataset; nothing is written by hand.
+Every number is read from the dataset (or, for the experiment, from the shipped Lobovský data);
+nothing is written by hand.
 """
 
 from __future__ import annotations
@@ -10,8 +11,11 @@ import math
 import numpy as np
 import xarray as xr
 
-from .answer import CANDIDATES, FORCE_CANDIDATES, UNCERTAIN_LIMIT
+from .answer import CANDIDATES, FORCE_CANDIDATES, POWER_LAW_METRICS, UNCERTAIN_LIMIT, at_tau
 from .phases import PHASES
+
+#: The headline metrics, in the order the answer gives them.
+HEADLINE = tuple(f"Phi_{p}_max" for p in PHASES) + ("Phi_first_peak", "Phi_max")
 
 
 def _f(v, spec=".2f") -> str:
@@ -26,81 +30,161 @@ def _band(ans, m, j) -> str:
     return _f(ans[m][j])
 
 
-def candidate_table(ans: xr.Dataset) -> list[tuple[str, float, float, int, str]]:
-    """(metric, median GCI, median relative half-range, uncertain points, verdict), best first."""
+def _si(ans, v) -> str:
+    """A force Phi in N/m per unit width for the configured H."""
+    v = float(v)
+    return "n/a" if not math.isfinite(v) else f"{v * float(ans.attrs['force_scale_N_per_m']):.0f} N/m"
+
+
+def candidate_table(ans: xr.Dataset) -> list[tuple[str, float, int, int, int, str]]:
+    """(metric, median GCI, converged points, too-uncertain points, points, verdict), best first.
+    The verdict follows the per-point rule: "converges" only where every point converges and none
+    is too uncertain."""
     rows = []
     for m in CANDIDATES:
         if m not in ans or ans[m].dims != ("wall_distance",):
             continue
-        gci = float(np.nanmedian(ans[f"{m}_gci"].values)) if np.isfinite(ans[f"{m}_gci"].values).any() else math.nan
-        half = 0.5 * (ans[f"{m}_p97_5"] - ans[f"{m}_p2_5"]) / np.abs(ans[m])
-        spread = float(np.nanmedian(half.values)) if np.isfinite(half.values).any() else math.nan
-        n_unc = int(ans[f"{m}_uncertain"].sum())
-        ok_gci = math.isfinite(gci) and gci <= UNCERTAIN_LIMIT
-        ok_spread = not math.isfinite(spread) or spread <= UNCERTAIN_LIMIT
-        verdict = "converges" if ok_gci and ok_spread else ("no GCI" if not math.isfinite(gci) else "too uncertain")
-        rows.append((m, gci, spread, n_unc, verdict))
-    rows.sort(key=lambda r: (r[4] != "converges", r[1] if math.isfinite(r[1]) else math.inf))
+        g = ans[f"{m}_gci"].values
+        gci = float(np.nanmedian(g)) if np.isfinite(g).any() else math.nan
+        n = int(ans[m].notnull().sum())
+        n_conv = int(ans[f"{m}_converged"].where(ans[m].notnull()).sum())
+        n_unc = int(ans[f"{m}_uncertain"].where(ans[m].notnull()).sum())
+        verdict = ("converges" if n and n_conv == n and n_unc == 0 else
+                   "does not converge" if n_conv == 0 else f"converges at {n_conv} of {n} points")
+        rows.append((m, gci, n_conv, n_unc, n, verdict))
+    rows.sort(key=lambda r: (-r[2] / max(r[4], 1), r[1] if math.isfinite(r[1]) else math.inf))
     return rows
 
 
+def extreme_sentence(ans: xr.Dataset, m: str, tau=None) -> str:
+    """Where the largest ``m`` lies, in the words of the rule that computed its interval."""
+    L_ext = at_tau(ans, f"{m}_L_extreme", tau)
+    if not math.isfinite(L_ext):
+        return f"`{m}`: no finite value."
+    lo, hi = at_tau(ans, f"{m}_L_extreme_lower", tau), at_tau(ans, f"{m}_L_extreme_upper", tau)
+    v, vlo, vhi = (at_tau(ans, f"{m}_extreme_value{s}", tau) for s in ("", "_lower", "_upper"))
+    conv = "converges" if at_tau(ans, f"{m}_extreme_converged", tau) > 0.5 else "does not converge"
+    L = ans["wall_distance"].values
+    H = float(ans.attrs["column_height"])
+    edge = at_tau(ans, f"{m}_extreme_edge", tau)
+    rule = (f"the swept distances whose band top reaches the lower band end of the largest point "
+            f"are L = {lo:g} ... {hi:g} m")
+    if edge == 0:
+        where = f"**bracketed** inside the sweep: {rule}"
+    elif edge == -1:
+        where = (f"**not bracketed**: {rule}, which includes the closest swept wall (L/H = {L.min() / H:.2f}); "
+                 f"the extreme lies at L <= {hi:g} m or closer than the sweep")
+    elif edge == 1:
+        where = (f"**not bracketed**: {rule}, which includes the farthest swept wall; the extreme lies at "
+                 f"L >= {lo:g} m or beyond the sweep")
+    else:
+        where = f"**not located**: {rule}, which reaches both ends of the sweep"
+    return (f"Largest `{m}` = {_f(v)} [{_f(vlo)}, {_f(vhi)}] ({_si(ans, v)}) at L = {L_ext:g} m "
+            f"(L/H = {L_ext / H:.2f}), {where}; at that point the metric {conv}.")
+
+
+def _tau_table(ans: xr.Dataset) -> list[str]:
+    lines = ["| metric | tau [ms] | L of the extreme [interval] (m) | bracketed | peak at the extreme [band] | "
+             "peak [N/m] | k [interval] (converged points) |", "|---|---|---|---|---|---|---|"]
+    for m in HEADLINE:
+        if f"{m}_L_extreme" not in ans:
+            continue
+        for t in ans["tau"].values:
+            g = (lambda s: at_tau(ans, f"{m}_{s}", t))  # noqa: E731
+            k = "" if m not in POWER_LAW_METRICS else (
+                "not determinable" if not math.isfinite(g("k")) else
+                f"{_f(g('k'))} [{_f(g('k_lower'))}, {_f(g('k_upper'))}] ({g('k_n_points'):.0f})")
+            lines.append(f"| `{m}` | {1e3 * t:g} | {g('L_extreme'):g} [{g('L_extreme_lower'):g}, "
+                         f"{g('L_extreme_upper'):g}] | {'yes' if g('extreme_interior') > 0.5 else 'no'} | "
+                         f"{_f(g('extreme_value'))} [{_f(g('extreme_value_lower'))}, {_f(g('extreme_value_upper'))}]"
+                         f" | {_si(ans, g('extreme_value'))} | {k} |")
+    flagged = [f"`{m}_{key}`" for m in HEADLINE for key in ("L_extreme", "extreme_value", "k")
+               if f"{m}_{key}_set_by_filter" in ans and float(ans[f"{m}_{key}_set_by_filter"]) > 0.5]
+    if ans.sizes["tau"] < 2:
+        lines += ["", "One tau only: whether a number is set by the filter cannot be told."]
+    else:
+        lines += ["", "**Set by the filter** (its value at one tau lies outside its interval at another): "
+                  + (", ".join(flagged) if flagged else "none") + "."]
+    return lines
+
+
 def answer_markdown(ans: xr.Dataset) -> str:
-    """The answer in a few sentences, the candidate metrics' convergence and a per-distance table."""
+    """The answer in a few sentences, the headline numbers per tau, the candidates' convergence
+    and a per-distance table."""
     L = ans["wall_distance"].values
     LH = ans["L_over_H"].values
     a = ans.attrs
+    H = float(a["column_height"])
     lines = ["# Wall loads after a dam break versus the wall distance", "",
              f"Study: {a.get('n_dx')} particle spacings "
              f"(finest dx = {1e3 * float(a.get('finest_dx', math.nan)):g} mm), "
-             f"{a.get('n_members')} ensemble member(s), "
-             f"filter period tau = {1e3 * float(a.get('tau', math.nan)):g} ms, "
-             f"wall distances L = {L.min():g} ... {L.max():g} m (L/H = {LH.min():.2f} ... {LH.max():.2f}). "
-             f"Phi = 2F/(rho0 g H^2); phases as in solver.post.phases (impact, run-up, fall-back).", ""]
-    lines.append("## What it says")
-    lines.append("")
+             f"{a.get('n_members')} ensemble member(s), filter periods tau = "
+             f"{', '.join(f'{1e3 * t:g}' for t in ans['tau'].values)} ms (per-distance tables at "
+             f"{1e3 * float(a.get('tau', math.nan)):g} ms), "
+             f"wall distances L = {L.min():g} ... {L.max():g} m (L/H = {LH.min():.2f} ... {LH.max():.2f}), "
+             f"H = {H:g} m. Phi = 2F/(rho0 g H^2): Phi = 1 is {float(a['force_scale_N_per_m']):.0f} N per m "
+             f"of wall (rho0 = {float(a['rho0']):g} kg/m3); phases as in solver.post.phases (impact, run-up, "
+             "fall-back).", "",
+             "Convergence rule, per point and metric: " + str(a["convergence_rule"]) + ".", "",
+             "## What it says", ""]
+    for m in HEADLINE:
+        if f"{m}_L_extreme" in ans:
+            lines.append("* " + extreme_sentence(ans, m))
+    for m in POWER_LAW_METRICS:
+        if f"{m}_k" not in ans:
+            continue
+        k = at_tau(ans, f"{m}_k")
+        n = at_tau(ans, f"{m}_k_n_points")
+        lines.append(f"* `{m}` = a (L/H)^k: k = {_f(k)} [{_f(at_tau(ans, f'{m}_k_lower'))}, "
+                     f"{_f(at_tau(ans, f'{m}_k_upper'))}] fitted on {n:.0f} converged points" if math.isfinite(k) else
+                     f"* `{m}` = a (L/H)^k: not determinable ({n:.0f} converged points, 3 needed).")
     if "dominant_phase" in ans:
         names = [str(v) for v in ans["dominant_phase"].values]
         kinds = sorted(set(n for n in names if n))
         change = float(ans["phase_change_distance"])
         if len(kinds) == 1:
-            lines.append(f"* The largest force comes in the **{kinds[0]}** phase at every distance studied.")
+            lines.append(f"* The largest force median comes in the **{kinds[0]}** phase at every distance studied.")
         elif math.isfinite(change):
-            lines.append(f"* The phase carrying the largest force changes at L = {change:.2f} m "
-                         f"(L/H = {change / (L[0] / LH[0]):.2f}): "
-                         f"{', '.join(f'{x:g} m: {n}' for x, n in zip(L, names))}.")
-    for m in ("Phi_fallback_max", "Phi_runup_max", "Phi_impact_max", "Phi_pair_fallback_max", "Phi_max"):
-        if f"{m}_L_extreme" not in ans:
-            continue
-        Ls = float(ans[f"{m}_L_extreme"])
-        if not math.isfinite(Ls):
-            continue
-        j = int(np.argmin(np.abs(L - Ls)))
-        where = "inside the swept range" if float(ans[f"{m}_extreme_interior"]) > 0.5 else \
-            "at an end of the swept range (no interior extreme found)"
-        lines.append(f"* Largest `{m}` = {_band(ans, m, j)} at L = {Ls:g} m, {where}; distances whose band "
-                     f"reaches it: {float(ans[f'{m}_L_extreme_lower']):g} ... "
-                     f"{float(ans[f'{m}_L_extreme_upper']):g} m.")
-    k = float(ans["power_law_exponent"])
-    if math.isfinite(k):
-        lo, hi = float(ans["power_law_exponent_lower"]), float(ans["power_law_exponent_upper"])
-        lines.append(f"* First force peak: Phi_first_peak = {_f(ans['power_law_prefactor'], '.3g')} (L/H)^k with "
-                     f"k = {_f(k)} [{_f(lo)}, {_f(hi)}].")
-    lines += ["", "## Candidate metrics: grid convergence and ensemble spread", "",
-              f"GCI over the three finest dx (relative; a metric 'converges' when its median GCI and its median "
-              f"relative half-range are <= {UNCERTAIN_LIMIT:g}). Best first:", "",
-              "| metric | median GCI | median relative half-range | points too uncertain | verdict |",
-              "|---|---|---|---|---|"]
-    for m, gci, spread, n_unc, verdict in candidate_table(ans):
-        lines.append(f"| `{m}` | {_f(gci, '.3f')} | {_f(spread, '.3f')} | {n_unc} / {L.size} | {verdict} |")
+            lines.append(f"* The phase carrying the largest force median changes at L = {change:.2f} m "
+                         f"(L/H = {change / H:.2f}): {', '.join(f'{x:g} m: {n}' for x, n in zip(L, names))}.")
+    lines += ["", "## What the study vouches for, per phase", ""]
+    for p in PHASES:
+        m = f"Phi_{p}_max"
+        if m in ans:
+            n = int(ans[m].notnull().sum())
+            c = int(ans[f"{m}_converged"].where(ans[m].notnull()).sum())
+            say = ("converged at every distance" if n and c == n else
+                   "converged at no distance: its loads are 2-D single-phase SPH estimates the grid study cannot "
+                   "vouch for" if c == 0 else f"converged at {c} of {n} distances only")
+            lines.append(f"* **{p}** (`{m}`): {say}. Bias against the experiment: not measured by this study "
+                         "(the Lobovský comparison is `snakemake validation`, docs/validation.md).")
+    for m in CANDIDATES:
+        if f"{m}_n_last_sample" in ans and int(ans[f"{m}_n_last_sample"]) > 0 and m in HEADLINE:
+            lines.append(f"* `{m}`: {int(ans[f'{m}_n_last_sample'])} run value(s) fell on the run's last samples "
+                         "(the record stops, not a peak) and are left out (NaN).")
+    if "negative_force_episodes" in ans:
+        lines.append(f"* The filtered force goes below 0 in {int(ans['negative_force_runs'])} of "
+                     f"{int(a.get('n_runs', 0))} runs ({int(ans['negative_force_episodes'])} episodes, down to "
+                     f"Phi = {_f(ans['Phi_min'])}): the weakly compressible equation of state allows tension (p < 0) "
+                     "at the wall sensors and the filter of eq. (8) can overshoot after a spike; this study does "
+                     "not separate the two.")
+    lines += ["", "## Headline numbers at every tau", ""] + _tau_table(ans)
+    lines += ["", "## Candidate metrics: convergence per point", "",
+              "Per point by the rule above; 'too uncertain' adds points whose ensemble relative half-range "
+              f"exceeds {UNCERTAIN_LIMIT:g}. Best first:", "",
+              "| metric | median GCI | points converged | points too uncertain | verdict |", "|---|---|---|---|---|"]
+    for m, gci, n_conv, n_unc, n, verdict in candidate_table(ans):
+        lines.append(f"| `{m}` | {_f(gci, '.3f')} | {n_conv} / {n} | {n_unc} / {n} | {verdict} |")
     cols = [f"Phi_{p}_max" for p in PHASES if f"Phi_{p}_max" in ans] + \
         [m for m in ("Phi_first_peak", "P_corner_impact_max") if m in ans]
-    lines += ["", "## Per distance (median [band] at the finest dx)", "",
+    lines += ["", "## Per distance (median [band] at the finest dx; * converged)", "",
               "| L [m] | L/H | " + " | ".join(f"`{c}`" for c in cols) + " | dominant phase |",
               "|---|---|" + "---|" * len(cols) + "---|"]
     for j in range(L.size):
         dom = str(ans["dominant_phase"].values[j]) if "dominant_phase" in ans else ""
-        lines.append(f"| {L[j]:g} | {LH[j]:.2f} | " + " | ".join(_band(ans, c, j) for c in cols) + f" | {dom} |")
-    lines += ["", "Bands: the ensemble's 2.5-97.5 % range and +-GCI around the median, whichever is wider. "
-              "Force metrics are listed in FORCE_CANDIDATES of solver.post.answer "
+        cells = [_band(ans, c, j) + ("*" if int(ans[f"{c}_converged"][j]) else "") for c in cols]
+        lines.append(f"| {L[j]:g} | {LH[j]:.2f} | " + " | ".join(cells) + f" | {dom} |")
+    lines += ["", "Bands: the ensemble's 2.5-97.5 % range and +-GCI around the median, whichever is wider, clipped "
+              "at 0 for peaks. Force metrics are listed in FORCE_CANDIDATES of solver.post.answer "
               f"({len(FORCE_CANDIDATES)} candidates)."]
     return "\n".join(lines) + "\n"
