@@ -290,3 +290,51 @@ def at_tau(ans: xr.Dataset, name: str, tau=None) -> float:
     t = float(ans.attrs["tau"]) if tau is None else float(tau)
     j = int(np.argmin(np.abs(ans["tau"].values - t)))
     return float(da.isel(tau=j))
+
+
+#: Metrics whose coefficient C = metric / Phi_in_max is reported.
+C_METRICS = ("Phi_first_peak",) + tuple(f"Phi_{p}_max" for p in PHASES) + ("Phi_max",)
+#: Variables of the free flow (solver.post.inflow) carried into the answer.
+INFLOW_VARIABLES = ("Phi_in_max", "Y_in_max", "Phi_drag", "Phi_bore", "Phi_surge")
+
+
+def _member_stats(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.DataArray]:
+    if "member" in da.dims and da.sizes["member"] > 1:
+        q = da.quantile([0.025, 0.5, 0.975], dim="member", skipna=True)
+        several = da.notnull().sum("member") >= 2
+        return (q.sel(quantile=0.5, drop=True), q.sel(quantile=0.025, drop=True).where(several),
+                q.sel(quantile=0.975, drop=True).where(several))
+    if "member" in da.dims:
+        da = da.isel(member=0, drop=True)
+    return da, xr.full_like(da, np.nan), xr.full_like(da, np.nan)
+
+
+def add_inflow(out: xr.Dataset, study: xr.Dataset, inflow: xr.Dataset) -> xr.Dataset:
+    """The incoming flow beside the loads: the free flow's Phi_in_max, Phi_drag, Phi_bore, Phi_surge
+    (median and 2.5-97.5 % over the members at the finest dx, at the answer's tau), Ritter's
+    Phi_in_ritter, and ``<m>_C`` = metric / Phi_in_max per member (paired by seed), median and range."""
+    tau = float(out.attrs["tau"])
+    L = out["wall_distance"].values
+    inf = inflow.reindex(wall_distance=L, method="nearest", tolerance=1e-9)
+    fine = inf.sel(dx=inf["dx"].min())
+    fine_t = select_tau(fine, tau)[0]
+    for v in INFLOW_VARIABLES:
+        med, lo, hi = _member_stats(fine_t[v])
+        out[v] = med.assign_attrs(_attrs("1", f"{fine_t[v].attrs.get('long_name', v)}: median at the finest dx"))
+        out[f"{v}_p2_5"] = lo.assign_attrs(_attrs("1", f"{v}: 2.5 % of the members"))
+        out[f"{v}_p97_5"] = hi.assign_attrs(_attrs("1", f"{v}: 97.5 % of the members"))
+    out["Phi_in_ritter"] = fine_t["Phi_in_ritter"].reset_coords(drop=True).assign_attrs(
+        fine_t["Phi_in_ritter"].attrs)
+    st = select_tau(study, tau)[0]
+    for m in C_METRICS:
+        if m not in st:
+            continue
+        da = without_last_sample(st, m)[0].sel(dx=st["dx"].min())
+        ratio = da / fine_t["Phi_in_max"]
+        med, lo, hi = _member_stats(ratio)
+        out[f"{m}_C"] = med.reset_coords(drop=True).assign_attrs(_attrs(
+            "1", f"coefficient C = {m} / Phi_in_max (free flow, same member): median at the finest dx"))
+        out[f"{m}_C_p2_5"] = lo.reset_coords(drop=True).assign_attrs(_attrs("1", f"{m}_C: 2.5 % of the members"))
+        out[f"{m}_C_p97_5"] = hi.reset_coords(drop=True).assign_attrs(_attrs("1", f"{m}_C: 97.5 % of the members"))
+    out.attrs["inflow"] = "free-flow runs (solver.post.inflow): no wall within reach, gauges at every swept L"
+    return out

@@ -1,7 +1,8 @@
 # The study's answer: wall loads per phase vs wall distance with uncertainty (results/answer.*).
 rule answer:
     input:
-        STUDY_FILE,
+        study=STUDY_FILE,
+        inflow=INFLOW_FILES,
     output:
         nc=ANSWER_FILE,
         md=report(ANSWER_MD, caption="../report/answer_md.rst", category="Answer", labels={"figure": "answer.md"}),

@@ -3,6 +3,7 @@ import os
 import re
 
 STUDY = S.Study.from_config(config)  # one entry per simulation; validated by the solver
+FREE = S.free_flow_runs(STUDY)  # free-flow runs (no wall within reach), one per (dx, member)
 
 # Rerun rule: each rule carries the source hash of the package layer it runs as a param (params
 # are a rerun trigger; profiles/default drops the "code" trigger): solver/sph + config.py re-run
@@ -31,6 +32,10 @@ STUDY_FILE = "results/study.nc"
 ANSWER_FILE = "results/answer.nc"
 ANSWER_MD = "results/answer.md"
 FIGURE_DIR = "results/figures"
+FREE_RUN = "results/free/{free}/run.nc"
+FREE_CASE = "results/free/{free}/case.yaml"
+FREE_INFLOW = "results/free/{free}/inflow.nc"
+INFLOW_FILES = [FREE_INFLOW.format(free=f) for f in FREE]
 VDIR = "results/validation"
 VRUN = f"{VDIR}/runs/dx~{{vdx}}/run.nc"
 
@@ -43,6 +48,7 @@ wildcard_constraints:
     run=_alternatives(STUDY.run_ids),
     tau=_alternatives(STUDY.tau_ids),
     group=_alternatives(S.group_file_name(g) for g in STUDY.groups),
+    free=_alternatives(FREE),
 
 
 # the figures of rule fig_study, each a function of solver.plots.study over study.nc
@@ -60,6 +66,7 @@ METRICS = [METRICS_FILE.format(run=r, tau=t) for r in STUDY.run_ids for t in STU
 localrules:
     aggregate,
     answer,
+    inflow,
     fig_answer,
     fig_study,
     fig_pressure_map,

@@ -1,0 +1,87 @@
+"""The incoming flow at each wall distance, from a free-flow run (no wall within reach), and the
+engineering estimates of the wall load it implies (issue 20, item 2).
+
+Per swept distance L (a gauge at x = column_length + L) and filter period tau, over the time window
+of the study's run with its wall at L (T <= T_end(L)):
+
+* ``Phi_in_max``: the largest filtered momentum flux Phi_flux = 2 flux/(rho0 g H^2) (docs/gauges.md)
+  and ``T_Phi_in_max`` its time;
+* ``Y_in_max``: the largest filtered level h/H;
+* ``Phi_drag`` = 2 (h u^2)_max/(g H^2): FEMA P-646 (2008) hydrodynamic force F_d = 1/2 rho C_d (h u^2)_max
+  per unit width with C_d = 2, from the gauge's level and depth-averaged velocity; ``Phi_bore`` = 1.5
+  Phi_drag, its impulsive (bore) force;
+* ``Phi_surge`` = 9 (h_max/H)^2: the surge force F = 4.5 rho g h_max^2 (Dames & Moore 1980);
+* ``Phi_in_ritter``: Ritter's largest Phi_flux at X = L/H while his solution holds
+  (:mod:`solver.post.ritter`; NaN if it never holds in the window).
+
+Compared with the simulated peaks, never fitted to them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from . import ritter
+from .filters import filter_run
+from .signals import T_axis, select_tau
+
+#: Samples of Ritter's solution per unit T.
+RITTER_SAMPLES = 200
+
+
+def ritter_phi_in(X: float, Lambda: float, T_end: float) -> float:
+    """Ritter's largest Phi_flux at X for T <= T_end while (R1) holds (NaN: never wet and valid)."""
+    T = np.linspace(max(X / 2.0, 1e-6), T_end, int(RITTER_SAMPLES * T_end) + 2)
+    vals = ritter.phi_flux(np.full_like(T, X), T, Lambda)
+    vals = vals[np.isfinite(vals)]
+    return float(vals.max()) if vals.size else float("nan")
+
+
+def _nanmax(x):
+    x = x[np.isfinite(x)]
+    return (float(x.max()), int(np.argmax(x))) if x.size else (float("nan"), -1)
+
+
+def inflow(run: xr.Dataset, taus, distances, t_ends) -> xr.Dataset:
+    """The module docstring's variables on (tau, wall_distance) from one free-flow run file whose
+    gauges stand at column_length + ``distances`` (in that order); ``t_ends``: T_end of each
+    distance's wall run."""
+    H = float(run.attrs["column_height"])
+    g = float(run.attrs["g"])
+    c_len = float(run.attrs.get("column_length", np.nan))
+    filt = filter_run(run, taus)
+    L = np.asarray(distances, float)
+    taus = [float(t) for t in np.atleast_1d(taus)]
+    names = ("Phi_in_max", "T_Phi_in_max", "Y_in_max", "Phi_drag", "Phi_surge", "Phi_bore")
+    out = {k: np.full((len(taus), L.size), np.nan) for k in names}
+    for i, tau in enumerate(taus):
+        ds, _ = select_tau(filt, tau)
+        T = T_axis(ds)
+        Y = ds["Y_level"].transpose("gauge", "time").values
+        F = ds["Phi_flux"].transpose("gauge", "time").values
+        U = ds["u_mean"].transpose("gauge", "time").values / np.sqrt(g * H)
+        for j in range(L.size):
+            win = T <= t_ends[j]
+            f, k = _nanmax(np.where(win, F[j], np.nan))
+            out["Phi_in_max"][i, j] = f
+            out["T_Phi_in_max"][i, j] = T[k] if k >= 0 else np.nan
+            out["Y_in_max"][i, j] = _nanmax(np.where(win, Y[j], np.nan))[0]
+            out["Phi_drag"][i, j] = 2.0 * _nanmax(np.where(win, Y[j] * U[j] ** 2, np.nan))[0]
+    out["Phi_surge"] = 9.0 * out["Y_in_max"] ** 2
+    out["Phi_bore"] = 1.5 * out["Phi_drag"]
+    rit = np.array([ritter_phi_in(Lj / H, c_len / H, te) for Lj, te in zip(L, t_ends)])
+    long = {"Phi_in_max": "largest filtered incoming momentum flux Phi_flux at the wall position (free flow)",
+            "T_Phi_in_max": "time T of Phi_in_max",
+            "Y_in_max": "largest filtered incoming level h/H at the wall position (free flow)",
+            "Phi_drag": "FEMA P-646 hydrodynamic force 2 (h u^2)_max/(g H^2) (C_d = 2) of the free flow",
+            "Phi_surge": "surge force 9 (h_max/H)^2 (Dames & Moore 1980) of the free flow",
+            "Phi_bore": "FEMA P-646 impulsive (bore) force 1.5 Phi_drag"}
+    data = {k: (("tau", "wall_distance"), v, {"units": "1", "long_name": long[k]}) for k, v in out.items()}
+    data["Phi_in_ritter"] = ("wall_distance", rit, {"units": "1", "long_name": "Ritter's largest Phi_flux at "
+                                                                               "X = L/H while (R1) holds"})
+    return xr.Dataset(data, coords={"tau": ("tau", taus, {"units": "s", "long_name": "filter period"}),
+                                    "wall_distance": ("wall_distance", L, {"units": "m", "long_name": "wall "
+                                                                           "distance of the gauge"})},
+                      attrs={"Conventions": "CF-1.8", "title": "dambreak-sph: incoming flow of a free-flow run",
+                             "column_height": H})

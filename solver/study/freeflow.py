@@ -1,0 +1,58 @@
+"""The free-flow runs of a study: the incoming flow at every swept wall distance, without a wall.
+
+One run per (dx, member, other swept keys) -- the study's group (:meth:`Study.group_of`, members
+apart): the same column and case as the study's runs, with the downstream wall moved out of reach of
+the flow during the run and a flow gauge (docs/gauges.md) at x = column_length + L for every swept
+wall distance L. It runs as long as the study's longest run of that group (the t_end rule), and the
+wall is placed where Ritter's front (speed 2 sqrt(gH), an upper bound of the simulated one) cannot
+reach it by then, plus a margin. The runs are shared by all distances (issue 20, item 7).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..config import PARAMETERS
+from .sweep import MEMBER_DIM, Study, nested_case, resolve_case, run_id
+
+#: Extra distance [m] beyond Ritter's front at the end of the run.
+WALL_MARGIN = 0.3
+
+
+def free_wall_distance(t_end: float, column_height: float, g: float = 9.81) -> float:
+    """A wall distance [m] the flow cannot reach by T = t_end: Ritter's front 2 H T plus a margin."""
+    del g  # T is non-dimensional: x_front = 2 sqrt(gH) t = 2 H T
+    return round(math.ceil((2.0 * column_height * t_end + WALL_MARGIN) * 10.0) / 10.0, 4)
+
+
+def free_id(study: Study, rid: str) -> str:
+    """The free-flow run id of study run ``rid``: its id without the wall distance (member kept)."""
+    vals = study.run_values[rid]
+    return run_id(vals, [d for d in study.run_dims if d != "wall_distance"]) or "base"
+
+
+def free_flow_runs(study: Study) -> dict[str, dict]:
+    """free id -> {"case": flat resolved case, "distances": [L...], "t_end": [T_end(L)...]}."""
+    groups: dict[str, list[str]] = {}
+    for rid in study.runs:
+        groups.setdefault(free_id(study, rid), []).append(rid)
+    out = {}
+    for fid, rids in groups.items():
+        rids = sorted(rids, key=lambda r: study.run_values[r]["wall_distance"])
+        longest = max(rids, key=lambda r: float(study.runs[r].get("t_end", 0.0)))
+        case = dict(study.runs[longest])
+        case.setdefault("t_end", PARAMETERS["t_end"].default)
+        H = float(case.get("column_height", PARAMETERS["column_height"].default))
+        c_len = float(case.get("column_length", PARAMETERS["column_length"].default))
+        Ls = [float(study.run_values[r]["wall_distance"]) for r in rids]
+        case["wall_distance"] = free_wall_distance(float(case["t_end"]), H)
+        case["gauge_x"] = [round(c_len + L, 6) for L in Ls]
+        out[fid] = {"case": resolve_case(case, where=f"free flow {fid}"), "distances": Ls,
+                    "t_end": [float(study.runs[r].get("t_end", case["t_end"])) for r in rids],
+                    "member": int(study.run_values[longest].get(MEMBER_DIM, 0)),
+                    "dx": float(study.run_values[longest]["dx"])}
+    return out
+
+
+def free_nested_case(runs: dict, fid: str) -> dict:
+    return nested_case(runs[fid]["case"])

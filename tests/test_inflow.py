@@ -1,0 +1,69 @@
+"""The free flow (issue 20, item 2): the free-flow runs of a study, the incoming flow at every
+distance, and C = metric / Phi_in_max beside the loads."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from solver.config import Case
+from solver.post.answer import add_inflow, build_answer
+from solver.post.inflow import inflow, ritter_phi_in
+from solver.sph.simulate import simulate
+from solver.study import Study, free_flow_runs
+from solver.study.freeflow import free_wall_distance
+from tests.test_post_answer import DX, L, synthetic_study
+
+
+def test_one_free_run_per_dx_and_member_with_the_wall_out_of_reach_and_a_gauge_at_every_distance():
+    cfg = {"case": {"perturbation": 0.05}, "sweep": {"dx": [0.02, 0.014], "wall_distance": [0.15, 0.6, 2.1],
+                                                     "tau": [0.004]},
+           "ensemble": {"members": 2, "dx": [0.02, 0.014]}}
+    study = Study.from_config(cfg)
+    free = free_flow_runs(study)
+    assert sorted(free) == ["dx~0.014/member~0", "dx~0.014/member~1", "dx~0.02/member~0", "dx~0.02/member~1"]
+    f = free["dx~0.02/member~1"]
+    T_end = max(f["t_end"])
+    assert f["case"]["t_end"] == T_end and f["case"]["seed"] == 1
+    assert f["case"]["wall_distance"] >= 2.0 * 0.3 * T_end  # beyond Ritter's front 2 sqrt(gH) t
+    np.testing.assert_allclose(f["case"]["gauge_x"], [0.6 + x for x in (0.15, 0.6, 2.1)])
+    assert free_wall_distance(10.0, 0.3) == pytest.approx(6.3)
+
+
+def test_ritter_phi_in_is_the_largest_valid_flux():
+    # behind the reflected rarefaction's arrival nothing counts; the self-similar value at s = X/T
+    X, lam = 1.0, 2.0
+    v = ritter_phi_in(X, lam, 3.0)
+    s = X / 3.0
+    h, u = (2 - s) ** 2 / 9, 2 * (1 + s) / 3
+    assert v == pytest.approx(2 * h * u * u + h * h, rel=1e-3)  # valid until T > 3 at X = 1 (Lambda = 2)
+
+
+def test_C_is_the_metric_over_the_incoming_flux_member_by_member():
+    st = synthetic_study()
+    ans = build_answer(st, tau=0.004)
+    members = st["member"].values
+    phi_in = xr.DataArray(0.5 + 0.1 * members[None, :, None, None] + 0.0 * L[None, None, None, :]
+                          * np.ones((DX.size, members.size, 1, L.size)),
+                          dims=("dx", "member", "tau", "wall_distance"),
+                          coords={"dx": DX, "member": members, "tau": [0.004], "wall_distance": L})
+    inf = xr.Dataset({k: phi_in * f for k, f in (("Phi_in_max", 1.0), ("Y_in_max", 0.5), ("Phi_drag", 0.8),
+                                                  ("Phi_bore", 1.2), ("Phi_surge", 2.0))})
+    inf["Phi_in_ritter"] = ("wall_distance", np.full(L.size, 0.59))
+    ans = add_inflow(ans, st, inf)
+    expect = (st["Phi_fallback_max"].sel(dx=DX.min(), tau=0.004) / phi_in.sel(dx=DX.min(), tau=0.004)).median("member")
+    np.testing.assert_allclose(ans["Phi_fallback_max_C"].values, expect.values, rtol=1e-12)
+    assert (ans["Phi_fallback_max_C_p2_5"] <= ans["Phi_fallback_max_C"]).all()
+    np.testing.assert_allclose(ans["Phi_surge"].values, 2.0 * phi_in.sel(dx=DX.min(), tau=0.004).median("member"))
+
+
+def test_a_coarse_free_flow_reads_an_incoming_flux_near_ritters_at_a_close_gauge():
+    case = Case.from_dict({"geometry": {"dx": 0.03, "wall_distance": 3.0}, "numerics": {"t_end": 2.5},
+                           "sensors": {"gauge_x": [0.6 + 0.3, 0.6 + 0.6]}, "output": {"snapshot_T": []}})
+    ds = inflow(simulate(case, progress=False), [0.004], [0.3, 0.6], [2.5, 2.5])
+    assert np.isfinite(ds["Phi_in_max"]).all() and (ds["Phi_in_max"] > 0).all()
+    assert (ds["Phi_surge"] == 9.0 * ds["Y_in_max"] ** 2).all()
+    # coarse SPH against the ideal dam break: the same magnitude (a factor 2), not a calibration
+    ratio = ds["Phi_in_max"].isel(tau=0).values / ds["Phi_in_ritter"].values
+    assert ((ratio > 0.5) & (ratio < 2.0)).all(), ratio
