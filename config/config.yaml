@@ -11,14 +11,14 @@ case:
 # one filtering per (simulation, tau).
 sweep:
   dx: [0.02, 0.014, 0.01]                    # m   three spacings (ratio ~1.4): grid convergence (GCI)
-  wall_distance: [0.3, 0.6, 1.01, 1.5, 2.1]  # m   L/H = 1 ... 7, from the column to the downstream wall
-  tau: [0.002, 0.004, 0.008]                 # s   filter period of eq. (8) (coarse dx needs the longer ones)
+  wall_distance: [0.075, 0.15, 0.3, 0.6, 1.2, 2.1]  # m   L/H = 0.25 ... 7 (dense where the load changes fastest)
+  tau: [0.004, 0.008]                        # s   filter period of eq. (8) (coarse dx needs the longer ones)
 
-# An ensemble per case: members 0 ... N-1 differ only in their initial jitter (seed k). Here at the
-# finest dx only (the coarser spacings run member 0, for the grid convergence).
+# An ensemble per case: members 0 ... N-1 differ only in their initial jitter (seed k). At every dx:
+# convergence is judged on ensemble medians (>= 3 members at each of the three dx, issue 20).
 ensemble:
-  members: 5
-  dx: [0.01]             # m
+  members: 3
+  dx: [0.02, 0.014, 0.01]  # m
 
 # results/answer.{nc,md} and figures/answer.png
 answer:

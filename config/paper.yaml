@@ -7,12 +7,12 @@ case:
 
 sweep:
   dx: [0.006, 0.0042, 0.003]                                      # m
-  wall_distance: [0.3, 0.45, 0.6, 0.8, 1.01, 1.3, 1.6, 1.85, 2.1] # m, L/H = 1 ... 7
+  wall_distance: [0.075, 0.15, 0.225, 0.3, 0.45, 0.6, 0.8, 1.01, 1.3, 1.6, 2.1] # m, L/H = 0.25 ... 7
   tau: [0.001, 0.002, 0.004]                                      # s
 
 ensemble:
   members: 5
-  dx: [0.003]                                                     # m, the paper's resolution
+  dx: [0.006, 0.0042, 0.003]                                      # m, every dx: convergence on medians
 
 t_end_rule:
   enabled: true

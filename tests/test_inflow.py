@@ -9,6 +9,7 @@ import xarray as xr
 
 from solver.config import Case
 from solver.post.answer import add_inflow, build_answer
+from solver.post.answer_md import answer_markdown
 from solver.post.inflow import inflow, ritter_phi_in
 from solver.sph.simulate import simulate
 from solver.study import Study, free_flow_runs
@@ -56,6 +57,10 @@ def test_C_is_the_metric_over_the_incoming_flux_member_by_member():
     np.testing.assert_allclose(ans["Phi_fallback_max_C"].values, expect.values, rtol=1e-12)
     assert (ans["Phi_fallback_max_C_p2_5"] <= ans["Phi_fallback_max_C"]).all()
     np.testing.assert_allclose(ans["Phi_surge"].values, 2.0 * phi_in.sel(dx=DX.min(), tau=0.004).median("member"))
+    text = answer_markdown(ans)
+    j = 3
+    row = next(r for r in text.splitlines() if r.startswith(f"| {L[j]:g} | {L[j] / 0.3:.2f} | ") and "0.59" in r)
+    assert f"{float(ans['Phi_fallback_max_C'][j]):.2f} [" in row
 
 
 def test_a_coarse_free_flow_reads_an_incoming_flux_near_ritters_at_a_close_gauge():

@@ -39,6 +39,14 @@ def answer_figure(ans: xr.Dataset, path, *, dpi: int = 120) -> Path:
             axes[0].plot(x, ans[f"Phi_pair_{p}_max"].values, color=COLORS[p], ls="--", lw=1.0)
         if f"Phi_{p}_impulse" in ans:
             _series(axes[1], x, ans, f"Phi_{p}_impulse", COLORS[p], LABELS[p])
+    for v, style, label in (("Phi_in_max", dict(color="k", lw=1.2), r"incoming $\Phi_{flux}$ max (free flow)"),
+                            ("Phi_in_ritter", dict(color="k", ls=":", lw=1.2), "Ritter, incoming max"),
+                            ("Phi_drag", dict(color="0.5", ls="-.", lw=1.0), "FEMA P-646 drag, C_d = 2"),
+                            ("Phi_surge", dict(color="0.5", ls=(0, (5, 2)), lw=1.0), r"surge $9 (h_{max}/H)^2$")):
+        if v in ans:
+            axes[0].plot(x, ans[v].values, label=label, **style)
+    if "Phi_in_max" in ans:
+        axes[0].legend(loc="upper right", fontsize=7)
     axes[0].set_ylabel(r"peak force $\Phi = 2F/(\rho_0 g H^2)$ [1]")
     axes[1].set_ylabel(r"impulse $\int \Phi \, dT$ of the phase [1]")
     if "Phi_first_peak" in ans:

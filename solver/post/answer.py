@@ -128,8 +128,8 @@ def _point_vars(st: xr.Dataset, m: str) -> dict:
          f"{m}_uncertain": uncertain.astype("i1").assign_attrs(_flag(
              f"1: {m} does not converge at this point, or its ensemble half-range exceeds uncertain_limit",
              ["trend_callable", "too_uncertain"])),
-         f"{m}_n_last_sample": xr.DataArray(np.int32(n_last), attrs=_attrs("1", f"runs whose {m} fell on the run's last "
-                                                                       "samples (T >= T_end - 0.01): set to NaN"))}
+         f"{m}_n_last_sample": xr.DataArray(np.int32(n_last), attrs=_attrs(
+             "1", f"runs whose {m} fell on the run's last samples (T >= T_end - 0.01): set to NaN"))}
     return v
 
 

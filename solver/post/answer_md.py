@@ -108,6 +108,35 @@ def _tau_table(ans: xr.Dataset) -> list[str]:
     return lines
 
 
+def _rng(ans, v, j) -> str:
+    lo, hi = ans.get(f"{v}_p2_5"), ans.get(f"{v}_p97_5")
+    if lo is not None and math.isfinite(float(lo[j])) and math.isfinite(float(hi[j])):
+        return f"{_f(ans[v][j])} [{_f(lo[j])}, {_f(hi[j])}]"
+    return _f(ans[v][j])
+
+
+def _inflow_table(ans: xr.Dataset) -> list[str]:
+    """The load against the incoming flow: the free flow, Ritter, the design formulas and C per phase."""
+    if "Phi_in_max" not in ans:
+        return ["", "## The load against the incoming flow", "", "No free-flow runs in this answer."]
+    cs = [m for m in ("Phi_impact_max", "Phi_runup_max", "Phi_fallback_max", "Phi_first_peak") if f"{m}_C" in ans]
+    lines = ["", "## The load against the incoming flow", "",
+             "A free-flow run per (dx, member) -- the same column, no wall within reach -- gives the incoming flow at "
+             "each distance over the wall run's duration: `Phi_in_max` (largest Phi_flux = 2 flux/(rho0 g H^2)), "
+             "Ritter's ideal value `Phi_in_ritter` while his solution holds, FEMA P-646 (2008) `Phi_drag` = "
+             "2 (h u^2)_max/(g H^2) (C_d = 2) and its bore force `Phi_bore` = 1.5 Phi_drag, the surge formula "
+             "`Phi_surge` = 9 (h_max/H)^2 (Dames & Moore 1980); C = the simulated peak over `Phi_in_max`, member by "
+             "member (median [2.5, 97.5 %]). Compared, not calibrated.", "",
+             "| L [m] | L/H | `Phi_in_max` | `Phi_in_ritter` | `Phi_drag` | `Phi_bore` | `Phi_surge` | "
+             + " | ".join(f"C of `{m}`" for m in cs) + " |", "|---|---|---|---|---|---|---|" + "---|" * len(cs)]
+    L, LH = ans["wall_distance"].values, ans["L_over_H"].values
+    for j in range(L.size):
+        lines.append(f"| {L[j]:g} | {LH[j]:.2f} | {_rng(ans, 'Phi_in_max', j)} | {_f(ans['Phi_in_ritter'][j])} | "
+                     f"{_rng(ans, 'Phi_drag', j)} | {_rng(ans, 'Phi_bore', j)} | {_rng(ans, 'Phi_surge', j)} | "
+                     + " | ".join(_rng(ans, f"{m}_C", j) for m in cs) + " |")
+    return lines
+
+
 def answer_markdown(ans: xr.Dataset) -> str:
     """The answer in a few sentences, the headline numbers per tau, the candidates' convergence
     and a per-distance table."""
@@ -175,6 +204,7 @@ def answer_markdown(ans: xr.Dataset) -> str:
               "| metric | median GCI | points converged | points too uncertain | verdict |", "|---|---|---|---|---|"]
     for m, gci, n_conv, n_unc, n, verdict in candidate_table(ans):
         lines.append(f"| `{m}` | {_f(gci, '.3f')} | {n_conv} / {n} | {n_unc} / {n} | {verdict} |")
+    lines += _inflow_table(ans)
     cols = [f"Phi_{p}_max" for p in PHASES if f"Phi_{p}_max" in ans] + \
         [m for m in ("Phi_first_peak", "P_corner_impact_max") if m in ans]
     lines += ["", "## Per distance (median [band] at the finest dx; * converged)", "",

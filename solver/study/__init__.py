@@ -42,7 +42,8 @@ from .sweep import (
 __all__ = [
     "LAYERS", "LEADING_RUN_DIMS", "LOBOVSKY_CASE", "REQUIRED_SWEEP", "VALIDATION_DEFAULTS", "Study",
     "StudyConfigError", "Validation", "check_config", "config_schema", "cost_estimate", "fill_defaults",
-    "format_value", "free_flow_runs", "free_nested_case", "group_file_name", "group_from_file_name", "load_schema", "memory_mb", "nested_case",
+    "format_value", "free_flow_runs", "free_nested_case", "group_file_name", "group_from_file_name",
+    "load_schema", "memory_mb", "nested_case",
     "param_schema", "redirect_output", "resolve_case", "run_id", "runtime_minutes", "schema_yaml",
     "source_hash", "sweepable", "t_end_for",
 ]
