@@ -70,7 +70,9 @@ def extreme_sentence(ans: xr.Dataset, m: str, tau=None) -> str:
     rule = (f"the swept distances whose band top reaches the lower band end of the largest point "
             f"are L = {lo:g} ... {hi:g} m")
     if edge == 0:
-        where = f"**bracketed** inside the sweep: {rule}"
+        i_lo, i_hi = int(np.flatnonzero(L == lo)[0]), int(np.flatnonzero(L == hi)[0])
+        where = (f"**bracketed** inside the sweep: {rule}, and the swept distances beside them, L = {L[i_lo - 1]:g} "
+                 f"and {L[i_hi + 1]:g} m, lie lower (band top below it): with one maximum, it lies between these two")
     elif edge == -1:
         where = (f"**not bracketed**: {rule}, which includes the closest swept wall (L/H = {L.min() / H:.2f}); "
                  f"the extreme lies at L <= {hi:g} m or closer than the sweep")
@@ -159,14 +161,17 @@ def answer_markdown(ans: xr.Dataset) -> str:
     for m in HEADLINE:
         if f"{m}_L_extreme" in ans:
             lines.append("* " + extreme_sentence(ans, m))
+    tau_ms = 1e3 * float(a["tau"])
     for m in POWER_LAW_METRICS:
         if f"{m}_k" not in ans:
             continue
         k = at_tau(ans, f"{m}_k")
         n = at_tau(ans, f"{m}_k_n_points")
         lines.append(f"* `{m}` = a (L/H)^k: k = {_f(k)} [{_f(at_tau(ans, f'{m}_k_lower'))}, "
-                     f"{_f(at_tau(ans, f'{m}_k_upper'))}] fitted on {n:.0f} converged points" if math.isfinite(k) else
-                     f"* `{m}` = a (L/H)^k: not determinable ({n:.0f} converged points, 3 needed).")
+                     f"{_f(at_tau(ans, f'{m}_k_upper'))}] fitted on {n:.0f} converged points (tau = {tau_ms:g} ms)."
+                     if math.isfinite(k) else
+                     f"* `{m}` = a (L/H)^k: not determinable at tau = {tau_ms:g} ms ({n:.0f} converged points, "
+                     "3 needed).")
     if "dominant_phase" in ans:
         names = [str(v) for v in ans["dominant_phase"].values]
         kinds = sorted(set(n for n in names if n))
