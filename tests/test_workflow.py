@@ -141,8 +141,11 @@ def test_dry_run_default(wf):
     assert c["filter"] == c["metrics"] == n_runs * len(cfg["tau"])
     assert c["warmup"] == 1 and c["aggregate"] == 1 and c["answer"] == 1 and c["fig_answer"] == 1
     assert c["fig_pressure_map"] == len(cfg["dx"])
-    assert "results/runs/dx~0.014/wall_distance~1.01/member~0/run.nc" in r.stdout
-    assert "results/filtered/dx~0.01/wall_distance~1.01/member~4/tau~0.002/filtered.nc" in r.stdout
+    assert "results/runs/dx~0.014/wall_distance~0.6/member~0/run.nc" in r.stdout
+    assert "results/filtered/dx~0.01/wall_distance~1.01/member~2/tau~0.002/filtered.nc" in r.stdout
+    # one free-flow run per (dx, member), shared by every distance (issue 20)
+    assert c["simulate_free"] == c["inflow"] == len(cfg["dx"]) + len(ens["dx"]) * (ens["members"] - 1)
+    assert "results/free/dx~0.02/member~1/inflow.nc" in r.stdout
 
 
 def test_dry_run_test_config(wf):
@@ -155,7 +158,7 @@ def test_dry_run_test_config(wf):
 def test_dry_run_paper_config(wf):
     r = snakemake(wf, "-n", "--cores", "2", "--configfile", "config/paper.yaml")
     assert r.returncode == 0, r.stderr + r.stdout
-    assert _job_counts(r.stdout)["simulate"] == 9 * (3 + 4)   # 9 distances x (3 dx + 4 more members at 3 mm)
+    assert _job_counts(r.stdout)["simulate"] == 11 * 3 * 5   # 11 distances x 3 dx x 5 members (every dx)
     assert "wall_distance~2.1/member~4/run.nc" in r.stdout
 
 
@@ -261,6 +264,14 @@ def _synthetic_runs(wf: Path, config: str):
         ds, _ = synthetic_run(dx=case["dx"], wall_distance=case["wall_distance"], t_end=case["t_end"], dt=2e-3)
         write_dataset(ds, d / "run.nc")
         (d / "case.yaml").write_text(yaml.safe_dump(st.nested_case(rid)))
+        (d / "benchmark.tsv").write_text("s\th:m:s\tmax_rss\n1.0\t0:00:01\t100.0\n")
+    for fid, free in S.free_flow_runs(st).items():  # the free-flow runs (no gauges here: NaN inflow)
+        d = wf / "results" / "free" / fid
+        d.mkdir(parents=True)
+        c = free["case"]
+        ds, _ = synthetic_run(dx=c["dx"], wall_distance=c["wall_distance"], t_end=c["t_end"], dt=2e-3)
+        write_dataset(ds, d / "run.nc")
+        (d / "case.yaml").write_text(yaml.safe_dump(S.free_nested_case(S.free_flow_runs(st), fid)))
         (d / "benchmark.tsv").write_text("s\th:m:s\tmax_rss\n1.0\t0:00:01\t100.0\n")
     flag = wf / "results" / ".warmup" / f"solver-{S.source_hash('sph')}.done"
     flag.parent.mkdir(parents=True)

@@ -55,7 +55,8 @@ def inflow(run: xr.Dataset, taus, distances, t_ends) -> xr.Dataset:
     taus = [float(t) for t in np.atleast_1d(taus)]
     names = ("Phi_in_max", "T_Phi_in_max", "Y_in_max", "Phi_drag", "Phi_surge", "Phi_bore")
     out = {k: np.full((len(taus), L.size), np.nan) for k in names}
-    for i, tau in enumerate(taus):
+    has_gauges = all(v in filt for v in ("Y_level", "Phi_flux", "u_mean"))  # a run file without gauges: NaN
+    for i, tau in enumerate(taus if has_gauges else []):
         ds, _ = select_tau(filt, tau)
         T = T_axis(ds)
         Y = ds["Y_level"].transpose("gauge", "time").values
