@@ -323,8 +323,9 @@ def add_inflow(out: xr.Dataset, study: xr.Dataset, inflow: xr.Dataset) -> xr.Dat
         out[v] = med.assign_attrs(_attrs("1", f"{fine_t[v].attrs.get('long_name', v)}: median at the finest dx"))
         out[f"{v}_p2_5"] = lo.assign_attrs(_attrs("1", f"{v}: 2.5 % of the members"))
         out[f"{v}_p97_5"] = hi.assign_attrs(_attrs("1", f"{v}: 97.5 % of the members"))
-    out["Phi_in_ritter"] = fine_t["Phi_in_ritter"].reset_coords(drop=True).assign_attrs(
-        fine_t["Phi_in_ritter"].attrs)
+    rit = fine_t["Phi_in_ritter"]  # the same for every member (an ideal solution)
+    rit = rit.median("member", skipna=True) if "member" in rit.dims else rit
+    out["Phi_in_ritter"] = rit.reset_coords(drop=True).assign_attrs(fine_t["Phi_in_ritter"].attrs)
     st = select_tau(study, tau)[0]
     for m in C_METRICS:
         if m not in st:

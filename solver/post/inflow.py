@@ -32,8 +32,12 @@ RITTER_SAMPLES = 200
 
 def ritter_phi_in(X: float, Lambda: float, T_end: float) -> float:
     """Ritter's largest Phi_flux at X for T <= T_end while (R1) holds (NaN: never wet and valid)."""
+    if not (np.isfinite(X) and np.isfinite(Lambda)):
+        return float("nan")
+    T_valid = float(ritter.valid_until(X, Lambda)[0])
     T = np.linspace(max(X / 2.0, 1e-6), T_end, int(RITTER_SAMPLES * T_end) + 2)
-    vals = ritter.phi_flux(np.full_like(T, X), T, Lambda)
+    T = T[T <= T_valid]
+    vals = ritter.phi_flux(np.full_like(T, X), T)
     vals = vals[np.isfinite(vals)]
     return float(vals.max()) if vals.size else float("nan")
 
@@ -43,13 +47,13 @@ def _nanmax(x):
     return (float(x.max()), int(np.argmax(x))) if x.size else (float("nan"), -1)
 
 
-def inflow(run: xr.Dataset, taus, distances, t_ends) -> xr.Dataset:
+def inflow(run: xr.Dataset, taus, distances, t_ends, column_length: float | None = None) -> xr.Dataset:
     """The module docstring's variables on (tau, wall_distance) from one free-flow run file whose
     gauges stand at column_length + ``distances`` (in that order); ``t_ends``: T_end of each
-    distance's wall run."""
+    distance's wall run; ``column_length`` [m]: default the run file's attribute."""
     H = float(run.attrs["column_height"])
     g = float(run.attrs["g"])
-    c_len = float(run.attrs.get("column_length", np.nan))
+    c_len = float(run.attrs.get("column_length", np.nan) if column_length is None else column_length)
     filt = filter_run(run, taus)
     L = np.asarray(distances, float)
     taus = [float(t) for t in np.atleast_1d(taus)]

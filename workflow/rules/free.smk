@@ -38,6 +38,7 @@ rule inflow:
         t_ends=lambda w: FREE[w.free]["t_end"],
         dx=lambda w: FREE[w.free]["dx"],
         member=lambda w: FREE[w.free]["member"],
+        column_length=lambda w: FREE[w.free]["case"]["column_length"],
         code=POST_HASH,
     script:
         "../scripts/inflow.py"

@@ -11,7 +11,7 @@ with redirect_output(snakemake.log[0]):
     study = open_dataset(snakemake.input.study)
     ans = build_answer(study, tau=snakemake.params.tau)
     if snakemake.input.inflow:
-        inflow = xr.combine_by_coords([open_dataset(f) for f in snakemake.input.inflow])
+        inflow = xr.merge([open_dataset(f) for f in snakemake.input.inflow], combine_attrs="drop_conflicts")
         if "member" not in study.dims:
             inflow = inflow.isel(member=0, drop=True)
         ans = add_inflow(ans, study, inflow)
