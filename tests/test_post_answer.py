@@ -167,3 +167,18 @@ def test_an_extreme_at_the_closest_wall_is_not_bracketed_and_says_so():
     text = answer_markdown(ans)
     hi = at_tau(ans, "Phi_impact_max_L_extreme_upper")
     assert f"the extreme lies at L <= {hi:g} m or closer than the sweep" in text
+
+
+def test_the_impact_peaks_are_held_against_the_experiment_at_the_lobovsky_distance():
+    from solver.post.lobovsky import load_peak_table
+
+    st = synthetic_study()
+    st = st.assign_coords(wall_distance=np.where(np.isclose(L, 0.9), 1.01, L))
+    sensors = ["P1", "P2", "P3", "P4"]
+    P = 1.5 * xr.ones_like(st["Phi_runup_max"]).expand_dims(sensor=sensors)
+    st["P_max"] = P.assign_coords(sensor=sensors)
+    ans = build_answer(st, tau=0.004)
+    exp = load_peak_table()["median"].values
+    np.testing.assert_allclose(ans["P_peak_bias"].values, 1.5 * 1.0 / exp, rtol=1e-12)
+    assert "Lobovský et al. 2014, Table 2" in answer_markdown(ans)
+    assert "P_peak_bias" not in build_answer(synthetic_study(), tau=0.004)  # no L = 1.01 m: no comparison

@@ -343,6 +343,9 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
     ans = xr.open_dataset(wf / "results" / "answer.nc", engine="netcdf4")
     try:
         assert ans.sizes["wall_distance"] == 2 and "Phi_fallback_max" in ans and "dominant_phase" in ans
+        # the free flow's incoming flux at both distances (issue 20), and C beside the loads
+        assert (ans["Phi_in_max"] > 0).all() and "Phi_fallback_max_C" in ans
+        assert ans["Phi_first_peak_k"].dims == ("tau",)
     finally:
         ans.close()
     assert (wf / "results" / "answer.md").read_text().startswith("# Wall loads")
@@ -362,8 +365,8 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(wf, tmp_path):
     assert _dry_run_jobs(wf, env) == {}
     pkg = tmp_path / "src" / "solver"
     figures = {"fig_study", "fig_pressure_map", "fig_answer"}
-    post = {"filter", "metrics", "aggregate", "answer"} | figures
-    everything = {"warmup", "simulate"} | post
+    post = {"filter", "metrics", "aggregate", "answer", "inflow"} | figures
+    everything = {"warmup", "simulate", "simulate_free"} | post
     seen = {}
     for edited, expected in (("cli.py", set()), ("io.py", set()), ("study/jobs.py", set()),
                              ("plots/study.py", figures), ("post/metrics.py", post),

@@ -242,8 +242,32 @@ def build_answer(study: xr.Dataset, tau=None, candidates: Sequence[str] = CANDID
             out[f"power_law_exponent{suffix}" if suffix != "_prefactor" else "power_law_prefactor"] = \
                 out[f"{POWER_LAW_METRIC}_{key}"].copy()
     _negative_force(st, out)
+    _experiment(st, out)
     _dominant_phase(out, L)
     return out
+
+
+def _experiment(st: xr.Dataset, out: xr.Dataset) -> None:
+    """The impact peaks against the experiment where the study has its case (L = 1.01 m, the
+    Lobovsky tank): the largest filtered P per sensor (median over members at the finest dx, at the
+    answer's tau) beside Table 2 of Lobovsky et al. (2014) and their ratio."""
+    from .lobovsky import GEOMETRY, load_peak_table
+
+    L = st["wall_distance"].values
+    hit = np.flatnonzero(np.isclose(L, GEOMETRY["wall_distance"], rtol=1e-9))
+    if "P_max" not in st or "sensor" not in st["P_max"].dims or not hit.size:
+        return
+    table = load_peak_table()
+    sim = st["P_max"].sel(dx=st["dx"].min()).isel(wall_distance=int(hit[0]))
+    sim = sim.median("member", skipna=True) if "member" in sim.dims else sim
+    sim = sim.sel(sensor=table["sensor"].values).reset_coords(drop=True)
+    out["P_peak_sim_lobovsky"] = sim.assign_attrs(_attrs("1", "largest filtered P per sensor at L = 1.01 m (the "
+                                                              "Lobovsky case): median at the finest dx"))
+    for k in ("median", "p2_5", "p97_5"):
+        out[f"P_peak_exp_{k}"] = xr.DataArray(table[k].values, dims="sensor", attrs=_attrs(
+            "1", f"Lobovsky et al. (2014) Table 2 per-run peak P, {k} of 100 runs (as shipped, quoted second-hand)"))
+    out["P_peak_bias"] = (out["P_peak_sim_lobovsky"] / out["P_peak_exp_median"]).assign_attrs(
+        _attrs("1", "simulated over measured median peak P per sensor at L = 1.01 m"))
 
 
 def _negative_force(st: xr.Dataset, out: xr.Dataset) -> None:

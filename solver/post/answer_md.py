@@ -192,6 +192,15 @@ def answer_markdown(ans: xr.Dataset) -> str:
                    "vouch for" if c == 0 else f"converged at {c} of {n} distances only")
             lines.append(f"* **{p}** (`{m}`): {say}. Bias against the experiment: not measured by this study "
                          "(the Lobovský comparison is `snakemake validation`, docs/validation.md).")
+    if "P_peak_bias" in ans:
+        parts = [f"{str(sn)} {_f(ans['P_peak_sim_lobovsky'][k])} vs {_f(ans['P_peak_exp_median'][k])} "
+                 f"[{_f(ans['P_peak_exp_p2_5'][k])}, {_f(ans['P_peak_exp_p97_5'][k])}] (ratio "
+                 f"{_f(ans['P_peak_bias'][k])})" for k, sn in enumerate(ans["sensor"].values)]
+        lines.append("* Against the experiment, at L = 1.01 m only (the Lobovský case): the largest filtered pressure "
+                     "P = p/(rho0 g H) per sensor, this study (median, finest dx) vs the measured median [2.5, 97.5 %] "
+                     "of 100 runs (Lobovský et al. 2014, Table 2, as shipped in solver/post/data/lobovsky2014): "
+                     + "; ".join(parts) + ". These peaks come with the first impact; the late rise is not compared "
+                     "here (`snakemake validation`).")
     for m in CANDIDATES:
         if f"{m}_n_last_sample" in ans and int(ans[f"{m}_n_last_sample"]) > 0 and m in HEADLINE:
             lines.append(f"* `{m}`: {int(ans[f'{m}_n_last_sample'])} run value(s) fell on the run's last samples "
