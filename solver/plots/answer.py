@@ -26,12 +26,28 @@ def _series(ax, x, ans, m, color, label, ls="-"):
     ax.plot(x[unc], y[unc], "o", color=color, mfc="white", ms=5)
 
 
+def _tau_panel(ax, ans):
+    t = 1e3 * ans["tau"].values
+    for p in PHASES:
+        m = f"Phi_{p}_max_extreme_value"
+        if m in ans:
+            ax.fill_between(t, ans[f"{m}_lower"].values, ans[f"{m}_upper"].values, color=COLORS[p], alpha=0.18, lw=0)
+            ax.plot(t, ans[m].values, "o-", color=COLORS[p], ms=4)
+    ax.set_xlabel(r"filter period $\tau$ [ms]")
+    ax.set_ylabel("phase peak at its extreme distance [1]")
+    ax.set_title("peak vs tau (load-duration)", fontsize=9)
+    ax.grid(alpha=0.3)
+
+
 def answer_figure(ans: xr.Dataset, path, *, dpi: int = 120) -> Path:
-    """Three panels over L/H: the phase force peaks (Phi, solid; pair force, dashed), the phase
-    impulses, and the first force peak with its power-law fit (log-log)."""
+    """Three panels over L/H: the phase force peaks (Phi, solid; pair force, dashed) with the incoming
+    flow and the design formulas, the phase impulses, and the first force peak with its power-law fit
+    (log-log); a fourth: each phase's peak at its extreme distance versus tau."""
     x = ans["L_over_H"].values
-    fig = figure(13, 4.4, dpi)
-    axes = fig.subplots(1, 3)
+    fig = figure(17, 4.4, dpi)
+    axes = list(fig.subplots(1, 4))
+    tau_ax = axes.pop()  # the load-duration curve: the peak at the extreme per tau
+    _tau_panel(tau_ax, ans)
     for p in PHASES:
         if f"Phi_{p}_max" in ans:
             _series(axes[0], x, ans, f"Phi_{p}_max", COLORS[p], LABELS[p])
