@@ -333,6 +333,14 @@ def _member_stats(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray, xr.Data
     return da, xr.full_like(da, np.nan), xr.full_like(da, np.nan)
 
 
+def _C(study, fine_inflow, m, tau):
+    """C = m / Phi_in_max member by member at the finest dx and ``tau``: median, 2.5 %, 97.5 %."""
+    st = select_tau(study, tau)[0]
+    da = without_last_sample(st, m)[0].sel(dx=st["dx"].min())
+    ratio = da / select_tau(fine_inflow, tau)[0]["Phi_in_max"]
+    return tuple(v.reset_coords(drop=True) for v in _member_stats(ratio))
+
+
 def add_inflow(out: xr.Dataset, study: xr.Dataset, inflow: xr.Dataset) -> xr.Dataset:
     """The incoming flow beside the loads: the free flow's Phi_in_max, Phi_drag, Phi_bore, Phi_surge
     (median and 2.5-97.5 % over the members at the finest dx, at the answer's tau), Ritter's
@@ -350,16 +358,27 @@ def add_inflow(out: xr.Dataset, study: xr.Dataset, inflow: xr.Dataset) -> xr.Dat
     rit = fine_t["Phi_in_ritter"]  # the same for every member (an ideal solution)
     rit = rit.median("member", skipna=True) if "member" in rit.dims else rit
     out["Phi_in_ritter"] = rit.reset_coords(drop=True).assign_attrs(fine_t["Phi_in_ritter"].attrs)
-    st = select_tau(study, tau)[0]
     for m in C_METRICS:
-        if m not in st:
+        if m not in study:
             continue
-        da = without_last_sample(st, m)[0].sel(dx=st["dx"].min())
-        ratio = da / fine_t["Phi_in_max"]
-        med, lo, hi = _member_stats(ratio)
-        out[f"{m}_C"] = med.reset_coords(drop=True).assign_attrs(_attrs(
+        med, lo, hi = _C(study, fine, m, tau)
+        out[f"{m}_C"] = med.assign_attrs(_attrs(
             "1", f"coefficient C = {m} / Phi_in_max (free flow, same member): median at the finest dx"))
-        out[f"{m}_C_p2_5"] = lo.reset_coords(drop=True).assign_attrs(_attrs("1", f"{m}_C: 2.5 % of the members"))
-        out[f"{m}_C_p97_5"] = hi.reset_coords(drop=True).assign_attrs(_attrs("1", f"{m}_C: 97.5 % of the members"))
+        out[f"{m}_C_p2_5"] = lo.assign_attrs(_attrs("1", f"{m}_C: 2.5 % of the members"))
+        out[f"{m}_C_p97_5"] = hi.assign_attrs(_attrs("1", f"{m}_C: 97.5 % of the members"))
+        if f"{m}_L_extreme" not in out:
+            continue
+        vals = np.full((3, out.sizes["tau"]), np.nan)  # C at the extreme distance of each tau
+        for i, t in enumerate(out["tau"].values):
+            Lx = float(out[f"{m}_L_extreme"][i])
+            if np.isfinite(Lx):
+                c = _C(study, fine, m, float(t))
+                vals[:, i] = [float(v.sel(wall_distance=Lx)) for v in c]
+        for row, suffix in zip(vals, ("", "_lower", "_upper")):
+            out[f"{m}_extreme_C{suffix}"] = xr.DataArray(row, dims="tau", attrs=_attrs(
+                "1", f"C of {m} at its extreme distance{' (2.5 %)' if suffix == '_lower' else ''}"
+                     f"{' (97.5 %)' if suffix == '_upper' else ''}"))
+        out[f"{m}_extreme_C_set_by_filter"] = xr.DataArray(S.set_by_filter(*vals), attrs=_attrs(
+            "1", f"1: {m}_extreme_C at some tau lies outside its members' range at another"))
     out.attrs["inflow"] = "free-flow runs (solver.post.inflow): no wall within reach, gauges at every swept L"
     return out

@@ -87,7 +87,8 @@ def extreme_sentence(ans: xr.Dataset, m: str, tau=None) -> str:
 
 def _tau_table(ans: xr.Dataset) -> list[str]:
     lines = ["| metric | tau [ms] | L of the extreme [interval] (m) | bracketed | peak at the extreme [band] | "
-             "peak [N/m] | k [interval] (converged points) |", "|---|---|---|---|---|---|---|"]
+             "peak [N/m] | C at the extreme [members' range] | k [interval] (converged points) |",
+             "|---|---|---|---|---|---|---|---|"]
     for m in HEADLINE:
         if f"{m}_L_extreme" not in ans:
             continue
@@ -96,11 +97,13 @@ def _tau_table(ans: xr.Dataset) -> list[str]:
             k = "" if m not in POWER_LAW_METRICS else (
                 "not determinable" if not math.isfinite(g("k")) else
                 f"{_f(g('k'))} [{_f(g('k_lower'))}, {_f(g('k_upper'))}] ({g('k_n_points'):.0f})")
+            C = (f"{_f(g('extreme_C'))} [{_f(g('extreme_C_lower'))}, {_f(g('extreme_C_upper'))}]"
+                 if f"{m}_extreme_C" in ans else "n/a")
             lines.append(f"| `{m}` | {1e3 * t:g} | {g('L_extreme'):g} [{g('L_extreme_lower'):g}, "
                          f"{g('L_extreme_upper'):g}] | {'yes' if g('extreme_interior') > 0.5 else 'no'} | "
                          f"{_f(g('extreme_value'))} [{_f(g('extreme_value_lower'))}, {_f(g('extreme_value_upper'))}]"
-                         f" | {_si(ans, g('extreme_value'))} | {k} |")
-    flagged = [f"`{m}_{key}`" for m in HEADLINE for key in ("L_extreme", "extreme_value", "k")
+                         f" | {_si(ans, g('extreme_value'))} | {C} | {k} |")
+    flagged = [f"`{m}_{key}`" for m in HEADLINE for key in ("L_extreme", "extreme_value", "extreme_C", "k")
                if f"{m}_{key}_set_by_filter" in ans and float(ans[f"{m}_{key}_set_by_filter"]) > 0.5]
     if ans.sizes["tau"] < 2:
         lines += ["", "One tau only: whether a number is set by the filter cannot be told."]
