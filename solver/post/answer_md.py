@@ -193,8 +193,10 @@ def answer_markdown(ans: xr.Dataset) -> str:
             say = ("converged at every distance" if n and c == n else
                    "converged at no distance: its loads are 2-D single-phase SPH estimates the grid study cannot "
                    "vouch for" if c == 0 else f"converged at {c} of {n} distances only")
-            lines.append(f"* **{p}** (`{m}`): {say}. Bias against the experiment: not measured by this study "
-                         "(the Lobovský comparison is `snakemake validation`, docs/validation.md).")
+            bias = ("the peak pressures at L = 1.01 m, next bullet" if p == "impact" and
+                    "P_peak_bias" in ans else "not measured by this study (the Lobovský comparison is "
+                    "`snakemake validation`, docs/validation.md)")
+            lines.append(f"* **{p}** (`{m}`): {say}. Bias against the experiment: {bias}.")
     if "P_peak_bias" in ans:
         parts = [f"{str(sn)} {_f(ans['P_peak_sim_lobovsky'][k])} vs {_f(ans['P_peak_exp_median'][k])} "
                  f"[{_f(ans['P_peak_exp_p2_5'][k])}, {_f(ans['P_peak_exp_p97_5'][k])}] (ratio "
@@ -202,8 +204,8 @@ def answer_markdown(ans: xr.Dataset) -> str:
         lines.append("* Against the experiment, at L = 1.01 m only (the Lobovský case): the largest filtered pressure "
                      "P = p/(rho0 g H) per sensor, this study (median, finest dx) vs the measured median [2.5, 97.5 %] "
                      "of 100 runs (Lobovský et al. 2014, Table 2, as shipped in solver/post/data/lobovsky2014): "
-                     + "; ".join(parts) + ". These peaks come with the first impact; the late rise is not compared "
-                     "here (`snakemake validation`).")
+                     + "; ".join(parts) + ". Each is the run's largest filtered P, Table 2's definition; the phase it "
+                     "falls in is not checked here, and the late rise is not compared (`snakemake validation`).")
     for m in CANDIDATES:
         if f"{m}_n_last_sample" in ans and int(ans[f"{m}_n_last_sample"]) > 0 and m in HEADLINE:
             lines.append(f"* `{m}`: {int(ans[f'{m}_n_last_sample'])} run value(s) fell on the run's last samples "
