@@ -11,14 +11,14 @@ case:
 # one filtering per (simulation, tau).
 sweep:
   dx: [0.02, 0.014, 0.01]                    # m   three spacings (ratio ~1.4): grid convergence (GCI)
-  wall_distance: [0.3, 0.6, 1.01, 1.5, 2.1]  # m   L/H = 1 ... 7, from the column to the downstream wall
+  wall_distance: [0.3, 0.45, 0.6, 1.01, 1.5, 2.1]  # m   L/H = 1 ... 7; add 0.075, 0.15 (L/H 0.25, 0.5) with issue 18
   tau: [0.002, 0.004, 0.008]                 # s   filter period of eq. (8) (coarse dx needs the longer ones)
 
-# An ensemble per case: members 0 ... N-1 differ only in their initial jitter (seed k). Here at the
-# finest dx only (the coarser spacings run member 0, for the grid convergence).
+# An ensemble per case: members 0 ... N-1 differ only in their initial jitter (seed k). At every dx:
+# convergence is judged on ensemble medians (>= 3 members at each of the three dx, issue 20).
 ensemble:
-  members: 5
-  dx: finest             # the smallest of sweep.dx (follows a sweep of your own); or a list [m]; null: every dx
+  members: 3
+  dx: null               # null: every dx of sweep.dx (follows a sweep of your own); 'finest'; or a list [m]
 
 # results/answer.{nc,md} and figures/answer.png
 answer:

@@ -9,6 +9,7 @@ import xarray as xr
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullFormatter, ScalarFormatter
 
+from ..post.answer import at_tau
 from ..post.phases import PHASES
 from .base import figure, save
 
@@ -25,12 +26,28 @@ def _series(ax, x, ans, m, color, label, ls="-"):
     ax.plot(x[unc], y[unc], "o", color=color, mfc="white", ms=5)
 
 
+def _tau_panel(ax, ans):
+    t = 1e3 * ans["tau"].values
+    for p in PHASES:
+        m = f"Phi_{p}_max_extreme_value"
+        if m in ans:
+            ax.fill_between(t, ans[f"{m}_lower"].values, ans[f"{m}_upper"].values, color=COLORS[p], alpha=0.18, lw=0)
+            ax.plot(t, ans[m].values, "o-", color=COLORS[p], ms=4)
+    ax.set_xlabel(r"filter period $\tau$ [ms]")
+    ax.set_ylabel("phase peak at its extreme distance [1]")
+    ax.set_title("peak vs tau (load-duration)", fontsize=9)
+    ax.grid(alpha=0.3)
+
+
 def answer_figure(ans: xr.Dataset, path, *, dpi: int = 120) -> Path:
-    """Three panels over L/H: the phase force peaks (Phi, solid; pair force, dashed), the phase
-    impulses, and the first force peak with its power-law fit (log-log)."""
+    """Three panels over L/H: the phase force peaks (Phi, solid; pair force, dashed) with the incoming
+    flow and the design formulas, the phase impulses, and the first force peak with its power-law fit
+    (log-log); a fourth: each phase's peak at its extreme distance versus tau."""
     x = ans["L_over_H"].values
-    fig = figure(13, 4.4, dpi)
-    axes = fig.subplots(1, 3)
+    fig = figure(17, 4.4, dpi)
+    axes = list(fig.subplots(1, 4))
+    tau_ax = axes.pop()  # the load-duration curve: the peak at the extreme per tau
+    _tau_panel(tau_ax, ans)
     for p in PHASES:
         if f"Phi_{p}_max" in ans:
             _series(axes[0], x, ans, f"Phi_{p}_max", COLORS[p], LABELS[p])
@@ -38,16 +55,24 @@ def answer_figure(ans: xr.Dataset, path, *, dpi: int = 120) -> Path:
             axes[0].plot(x, ans[f"Phi_pair_{p}_max"].values, color=COLORS[p], ls="--", lw=1.0)
         if f"Phi_{p}_impulse" in ans:
             _series(axes[1], x, ans, f"Phi_{p}_impulse", COLORS[p], LABELS[p])
+    for v, style, label in (("Phi_in_max", dict(color="k", lw=1.2), r"incoming $\Phi_{flux}$ max (free flow)"),
+                            ("Phi_in_ritter", dict(color="k", ls=":", lw=1.2), "Ritter, incoming max"),
+                            ("Phi_drag", dict(color="0.5", ls="-.", lw=1.0), "FEMA P-646 drag, C_d = 2"),
+                            ("Phi_surge", dict(color="0.5", ls=(0, (5, 2)), lw=1.0), r"surge $9 (h_{max}/H)^2$")):
+        if v in ans:
+            axes[0].plot(x, ans[v].values, label=label, **style)
+    if "Phi_in_max" in ans:
+        axes[0].legend(loc="upper right", fontsize=7)
     axes[0].set_ylabel(r"peak force $\Phi = 2F/(\rho_0 g H^2)$ [1]")
     axes[1].set_ylabel(r"impulse $\int \Phi \, dT$ of the phase [1]")
     if "Phi_first_peak" in ans:
         _series(axes[2], x, ans, "Phi_first_peak", "C0", "first force peak")
-        k, a = float(ans["power_law_exponent"]), float(ans["power_law_prefactor"])
+        k, a = at_tau(ans, "power_law_exponent"), at_tau(ans, "power_law_prefactor")
         if np.isfinite(k) and np.isfinite(a):
             xx = np.geomspace(x.min(), x.max(), 50)
-            lo, hi = float(ans["power_law_exponent_lower"]), float(ans["power_law_exponent_upper"])
+            lo, hi = at_tau(ans, "power_law_exponent_lower"), at_tau(ans, "power_law_exponent_upper")
             axes[2].plot(xx, a * xx ** k, "k:", lw=1.2,
-                         label=f"fit $(L/H)^k$, k = {k:.2f} [{lo:.2f}, {hi:.2f}]")
+                         label=f"fit on converged points, k = {k:.2f} [{lo:.2f}, {hi:.2f}]")
         axes[2].set_xscale("log")
         axes[2].set_yscale("log")
         for axis in (axes[2].xaxis, axes[2].yaxis):
@@ -67,7 +92,8 @@ def answer_figure(ans: xr.Dataset, path, *, dpi: int = 120) -> Path:
     handles += [Line2D([], [], color="0.3", ls="--", lw=1.0, label="pair force (momentum exchange)"),
                 Line2D([], [], color="0.3", marker="o", ls="none", label="trend callable"),
                 Line2D([], [], color="0.3", marker="o", mfc="white", ls="none",
-                       label=f"GCI or spread > {ans.attrs.get('uncertain_limit', 0.2):g}"),
+                       label="not converged (rule in answer.md) or spread "
+                       f"> {ans.attrs.get('uncertain_limit', 0.2):g}"),
                 Line2D([], [], color="0.6", lw=6, alpha=0.4, label="ensemble 2.5-97.5 % and +-GCI")]
     fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8)
     a = ans.attrs
