@@ -64,8 +64,8 @@ class Geometry:
     wall_distance: float = _p(_L["wall_distance"], "m", "horizontal distance from the column's downstream face to the "
                               "downstream wall (tank length = column_length + wall_distance)",
                               minimum=0.0, maximum=50.0)
-    tank_height: float = _p(1.5, "m", "height of the tank walls (open top; a particle that flies over a "
-                            "wall stops the run); must exceed column_height",
+    tank_height: float = _p(1.5, "m", "height of the tank walls (open top; fluid that passes over a "
+                            "wall top leaves the run and is counted); must exceed column_height",
                             exclusive_minimum=0.0, maximum=20.0)
     dx: float = _p(0.003, "m", "initial particle spacing (fluid lattice and wall layers)",
                    exclusive_minimum=0.0, maximum=1.0)
@@ -112,6 +112,9 @@ class Numerics:
                            "(0 = never)", minimum=0, maximum=100000)
     max_density_deviation: float = _p(0.2, "1", "the run stops when any |rho/rho0 - 1| exceeds this",
                                       exclusive_minimum=0.0, maximum=1.0)
+    max_overtopped_fraction: float = _p(0.05, "1", "the run stops when the fluid mass that has left over a "
+                                        "wall top (overtopping, counted in the run file) exceeds this fraction "
+                                        "of the column's mass", minimum=0.0, maximum=1.0)
     seed: int = _p(0, "1", "seed of the random generator of the initial jitter (geometry.perturbation); "
                    "ensemble member k of a study uses seed k", minimum=0, maximum=2147483647)
 

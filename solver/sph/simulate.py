@@ -20,7 +20,7 @@ import numpy as np
 import xarray as xr
 
 from ..config import Case
-from . import boundary, eos, equations, geometry, integrator, sensors, wallforce
+from . import boundary, eos, equations, geometry, integrator, overtopping, sensors, wallforce
 from .kernel import SUPPORT
 from .neighbours import SKIN_FACTOR, Grid, VerletLists
 from .runfile import run_dataset as _dataset
@@ -43,6 +43,8 @@ class _Series:
     front_x: list = field(default_factory=list)
     column_height_left: list = field(default_factory=list)
     snapshots: list = field(default_factory=list)
+    overtopped_mass: list = field(default_factory=list)
+    n_overtopped: list = field(default_factory=list)
 
 
 class Progress:
@@ -134,6 +136,9 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         Progress(nu.t_end, n + nw) if progress else None)
 
     ident = np.arange(n)  # the arrays are in cell order of the last rebuild
+    n0, wall_top, depth = n, case.geometry.tank_height, n_l * parts.dx
+    lost = overtopping.Overtopped(np.sum(m), nu.max_overtopped_fraction)
+    pen_max = 0.0  # deepest fluid centre behind a wall face [m], over the list rebuilds
 
     def set_walls():
         boundary.wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
@@ -155,6 +160,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             ph.alpha, ph.beta, fx_buf))
         series.front_x.append(sensors.surge_front(x, y, parts.dx, h, x_right=parts.x_wall))
         series.column_height_left.append(sensors.column_height(x, y, parts.dx, h))
+        series.overtopped_mass.append(lost.mass)
+        series.n_overtopped.append(lost.count)
         dev = np.max(np.abs(rho / rho0 - 1.0))
         if not (dev <= nu.max_density_deviation):
             raise SimulationError(f"density left the band |rho/rho0 - 1| <= {nu.max_density_deviation:g} "
@@ -162,9 +169,9 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
             raise SimulationError(f"NaN velocity at T = {t / tscale:.4f}")
         while snap_t and t / tscale >= snap_t[0] - 1e-12:
-            back = np.argsort(ids)  # snapshots in initial particle order
-            series.snapshots.append((snap_t.pop(0), t, x[back], y[back], u[back], v[back],
-                                     p[back], rho[back]))
+            # snapshots in initial particle order (NaN: left over a wall top)
+            series.snapshots.append((snap_t.pop(0), t, *(overtopping.in_initial_order(ids, n0, a)
+                                                          for a in (x, y, u, v, p, rho))))
 
     # compile (or load from cache) every kernel before the timed loop
     order, cs, _ = grid.sort(x, y)
@@ -193,8 +200,21 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         report.start()
     while True:
         if lists.stale(x, y):
+            gone = overtopping.over_the_top(x, y, parts.x_wall, wall_top)
+            if gone.any():  # left the open tank over a wall top: counted, then dropped (module doc)
+                keep = lost.remove(gone, t, m)
+                if lost.exceeded():
+                    raise SimulationError(
+                        f"overtopped mass {lost.fraction:.3g} of the column exceeds numerics."
+                        f"max_overtopped_fraction = {nu.max_overtopped_fraction:g} at T = {t / tscale:.4f}")
+                x, y, u, v, rho, ids, m = x[keep], y[keep], u[keep], v[keep], rho[keep], ids[keep], m[keep]
+                u_old, v_old, rho_old = u_old[keep], v_old[keep], rho_old[keep]
+                n = x.size
+                p, acc_x, acc_y, drho, visc, fx_buf = (np.empty(n) for _ in range(6))
+                ident = np.arange(n)
+            pen_max = max(pen_max, overtopping.penetration(x, y, parts.x_wall, wall_top))
             order, cs, outside = grid.sort(x, y)
-            if outside:
+            if outside or overtopping.through_a_wall(x, y, parts.x_wall, depth).any():
                 raise SimulationError(_escape_message(x, y, grid, parts, case, t / tscale))
             x, y, u, v, rho, ids, m = x[order], y[order], u[order], v[order], rho[order], ids[order], m[order]
             u_old, v_old, rho_old = u_old[order], v_old[order], rho_old[order]
@@ -237,14 +257,17 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     wall_time = time.perf_counter() - wall0
     stats = dict(n_steps=step, wall_time_s=wall_time, dt_min=min(dts) if dts else 0.0,
                  dt_max=max(dts) if dts else 0.0, dt_mean=float(np.mean(dts)) if dts else 0.0,
-                 mach_max=math.sqrt(vmax2) / c0, n_fluid=n, n_boundary=nw, n_list_builds=lists.n_builds,
-                 particle_steps_per_s=step * (n + nw) / wall_time if wall_time > 0 else 0.0)
+                 mach_max=math.sqrt(vmax2) / c0, n_fluid=n0, n_boundary=nw, n_list_builds=lists.n_builds,
+                 particle_steps_per_s=step * (n0 + nw) / wall_time if wall_time > 0 else 0.0,
+                 overtopped_mass=lost.mass, n_overtopped=lost.count, t_overtopped_first=lost.t_first,
+                 wall_penetration_max=pen_max)
     return _dataset(case, parts, series, stats, y_pt, nmax_pt, y_arr, nmax_arr)
 
 
 def _escape_message(x, y, grid, parts, case, T):
-    """Where particles left the neighbour grid (through a wall, over a wall top, or NaN)."""
+    """Where particles left the tank (through a wall or the bed, above the neighbour grid, or NaN)."""
     bad = ~((x >= grid.x0) & (x < grid.xmax) & (y >= grid.y0) & (y < grid.ymax))
+    bad |= overtopping.through_a_wall(x, y, parts.x_wall, parts.n_layers * parts.dx)
     k = np.flatnonzero(bad)
     xb, yb = x[k[0]], y[k[0]]
     if not (np.isfinite(xb) and np.isfinite(yb)):

@@ -42,8 +42,8 @@ properties:
         type: number
         maximum: 20.0
         exclusiveMinimum: 0.0
-        description: height of the tank walls (open top; a particle that flies over a wall stops the run);
-          must exceed column_height (solver key geometry.tank_height)
+        description: height of the tank walls (open top; fluid that passes over a wall top leaves the
+          run and is counted); must exceed column_height (solver key geometry.tank_height)
         unit: m
         default: 1.5
       dx:
@@ -173,6 +173,14 @@ properties:
         description: the run stops when any |rho/rho0 - 1| exceeds this (solver key numerics.max_density_deviation)
         unit: '1'
         default: 0.2
+      max_overtopped_fraction:
+        type: number
+        minimum: 0.0
+        maximum: 1.0
+        description: the run stops when the fluid mass that has left over a wall top (overtopping, counted
+          in the run file) exceeds this fraction of the column's mass (solver key numerics.max_overtopped_fraction)
+        unit: '1'
+        default: 0.05
       seed:
         type: integer
         minimum: 0
@@ -435,6 +443,18 @@ properties:
         description: 'values of case key ''max_density_deviation'' to sweep: the run stops when any |rho/rho0
           - 1| exceeds this (optional; default: not swept, the case value is used)'
         unit: '1'
+      max_overtopped_fraction:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          minimum: 0.0
+          maximum: 1.0
+        description: 'values of case key ''max_overtopped_fraction'' to sweep: the run stops when the
+          fluid mass that has left over a wall top (overtopping, counted in the run file) exceeds this
+          fraction of the column''s mass (optional; default: not swept, the case value is used)'
+        unit: '1'
       perturbation:
         type: array
         minItems: 1
@@ -537,8 +557,8 @@ properties:
           maximum: 20.0
           exclusiveMinimum: 0.0
         description: 'values of case key ''tank_height'' to sweep: height of the tank walls (open top;
-          a particle that flies over a wall stops the run); must exceed column_height (optional; default:
-          not swept, the case value is used)'
+          fluid that passes over a wall top leaves the run and is counted); must exceed column_height
+          (optional; default: not swept, the case value is used)'
         unit: m
     required:
     - dx
@@ -774,8 +794,8 @@ properties:
             type: number
             maximum: 20.0
             exclusiveMinimum: 0.0
-            description: height of the tank walls (open top; a particle that flies over a wall stops the
-              run); must exceed column_height (solver key geometry.tank_height)
+            description: height of the tank walls (open top; fluid that passes over a wall top leaves
+              the run and is counted); must exceed column_height (solver key geometry.tank_height)
             unit: m
             default: 1.5
           dx:
@@ -908,6 +928,14 @@ properties:
             description: the run stops when any |rho/rho0 - 1| exceeds this (solver key numerics.max_density_deviation)
             unit: '1'
             default: 0.2
+          max_overtopped_fraction:
+            type: number
+            minimum: 0.0
+            maximum: 1.0
+            description: the run stops when the fluid mass that has left over a wall top (overtopping,
+              counted in the run file) exceeds this fraction of the column's mass (solver key numerics.max_overtopped_fraction)
+            unit: '1'
+            default: 0.05
           seed:
             type: integer
             minimum: 0
