@@ -37,6 +37,11 @@ RUN_ATTRS = {
     "c0": ("m s-1", "speed of sound"),
     "x_wall": ("m", "x of the downstream wall face from the upstream wall face"),
 }
+#: issue 18: the fluid that left the open tank over a wall top (a result: solver.sph.overtopping)
+RUN_ATTRS.update({
+    "overtopped_volume": ("m2", "fluid volume per unit width that left the tank over a wall top by the run's end"),
+    "T_overtopped_first": ("1", "time T of the first overtopping (NaN: none)"),
+})
 
 
 

@@ -72,6 +72,12 @@ def run_dataset(case, parts, s, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> xr.Dat
         column_height_left=_var("time", np.asarray(s.column_height_left), "m",
                                 "residual column height at the upstream wall"),
     )
+    data.update(  # issue 18: fluid that left over a wall top (solver.sph.overtopping)
+        overtopped_mass=_var("time", np.asarray(s.overtopped_mass), "kg m-1", "fluid mass per unit depth that "
+                             "has left the tank over a wall top up to this time (cumulative)"),
+        n_overtopped=_var("time", np.asarray(s.n_overtopped).astype(np.int32), "1",
+                          "fluid particles that have left the tank over a wall top up to this time"),
+    )
     if s.snapshots:
         snapT = np.array([sn[0] for sn in s.snapshots])
         coords["T_snapshot"] = _var("snapshot", snapT, "1", "requested non-dimensional snapshot time")
@@ -111,6 +117,16 @@ def run_dataset(case, parts, s, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> xr.Dat
         wall_time_s=(stats["wall_time_s"], "s", "wall time of the time-stepping loop (JIT excluded)"),
         particle_steps_per_s=(stats["particle_steps_per_s"], "s-1",
                               "(fluid + wall particles) x steps / wall_time_s"),
+    )
+    derived.update(  # issue 18
+        overtopped_volume=(stats["overtopped_mass"] / rho0, "m2", "fluid volume per unit width that left the "
+                           "tank over a wall top (overtopped mass / rho0)"),
+        n_overtopped_total=(stats["n_overtopped"], "1", "fluid particles that left the tank over a wall top"),
+        T_overtopped_first=(stats["t_overtopped_first"] / case.time_scale, "1",
+                            "time T of the first overtopping (NaN: none)"),
+        wall_penetration_max=(stats["wall_penetration_max"], "m", "deepest fluid particle centre inside a wall "
+                              "or the bed: distance to the tank or the open air above the wall tops, largest "
+                              "over the list rebuilds (the initial lattice keeps dx/2 from a face)"),
     )
     for k, (val, units, _) in derived.items():
         attrs[k] = val
