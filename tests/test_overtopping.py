@@ -28,7 +28,7 @@ def test_over_the_top_and_through_a_wall_masks():
 
 def test_penetration_is_the_distance_to_where_fluid_may_be():
     def pen(x, y):
-        return overtopping.penetration(np.array([x]), np.array([y]), 1.0, 1.5)
+        return overtopping.penetration(np.array([x]), np.array([y]), 1.0, 1.5)[0]
 
     assert pen(0.5, 0.1) == 0.0 and pen(1.0, 0.1) == 0.0 and pen(1.05, 1.6) == 0.0
     assert pen(1.02, 0.5) == pytest.approx(0.02)      # behind the downstream face
@@ -36,6 +36,7 @@ def test_penetration_is_the_distance_to_where_fluid_may_be():
     assert pen(1.03, 1.49) == pytest.approx(0.01)     # in the wall's crest: nearer the top
     assert pen(0.5, -0.02) == pytest.approx(0.02)     # in the bed
     assert pen(1.03, -0.04) == pytest.approx(0.05)    # in the corner block: distance to the corner
+    assert overtopping.penetration(np.array([0.5, 1.02, 0.3]), np.array([0.1, 0.5, 0.2]), 1.0, 1.5)[1] == 1
 
 
 def test_overtopped_counter_and_initial_order():

@@ -46,12 +46,16 @@ def penetration(x, y, x_wall, top):
     centre to the region the fluid may occupy (the tank, 0 <= x <= x_wall, y >= 0, and everything
     above the wall tops, y >= top); 0 when all centres lie there. Behind a side wall below its top
     the depth is min(distance behind the face, distance below the top); in a corner block it is the
-    distance to the corner. A centre on a face reads 0; the initial lattice keeps dx/2 from it."""
+    distance to the corner. A centre on a face reads 0; the initial lattice keeps dx/2 from it.
+    Returns (depth, index of the deepest particle; -1 when there are none)."""
     bx = np.maximum(np.maximum(-x, x - x_wall), 0.0)  # behind a side wall's face
     by = np.maximum(-y, 0.0)                          # below the bed
     side = np.where(by > 0.0, bx, np.minimum(bx, np.maximum(top - y, 0.0)))
     depth = np.hypot(side, by)
-    return float(np.max(depth)) if depth.size else 0.0
+    if not depth.size:
+        return 0.0, -1
+    k = int(np.argmax(depth))
+    return float(depth[k]), k
 
 
 class Overtopped:

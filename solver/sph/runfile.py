@@ -127,6 +127,9 @@ def run_dataset(case, parts, s, stats, y_pt, nmax_pt, y_arr, nmax_arr) -> xr.Dat
         wall_penetration_max=(stats["wall_penetration_max"], "m", "deepest fluid particle centre inside a wall "
                               "or the bed: distance to the tank or the open air above the wall tops, largest "
                               "over the list rebuilds (the initial lattice keeps dx/2 from a face)"),
+        wall_penetration_x=(stats["wall_penetration_at"][0], "m", "x of that deepest centre"),
+        wall_penetration_y=(stats["wall_penetration_at"][1], "m", "y of that deepest centre"),
+        wall_penetration_T=(stats["wall_penetration_at"][2], "1", "time T of that deepest centre"),
     )
     for k, (val, units, _) in derived.items():
         attrs[k] = val

@@ -138,7 +138,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     ident = np.arange(n)  # the arrays are in cell order of the last rebuild
     n0, wall_top, depth = n, case.geometry.tank_height, n_l * parts.dx
     lost = overtopping.Overtopped(np.sum(m), nu.max_overtopped_fraction)
-    pen_max = 0.0  # deepest fluid centre behind a wall face [m], over the list rebuilds
+    pen_max, pen_at = 0.0, (math.nan,) * 3  # deepest fluid centre in a wall [m], its x, y [m], T
 
     def set_walls():
         boundary.wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
@@ -212,7 +212,9 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
                 n = x.size
                 p, acc_x, acc_y, drho, visc, fx_buf = (np.empty(n) for _ in range(6))
                 ident = np.arange(n)
-            pen_max = max(pen_max, overtopping.penetration(x, y, parts.x_wall, wall_top))
+            pen, k = overtopping.penetration(x, y, parts.x_wall, wall_top)
+            if pen > pen_max:
+                pen_max, pen_at = pen, (x[k], y[k], t / tscale)
             order, cs, outside = grid.sort(x, y)
             if outside or overtopping.through_a_wall(x, y, parts.x_wall, depth).any():
                 raise SimulationError(_escape_message(x, y, grid, parts, case, t / tscale))
@@ -260,7 +262,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
                  mach_max=math.sqrt(vmax2) / c0, n_fluid=n0, n_boundary=nw, n_list_builds=lists.n_builds,
                  particle_steps_per_s=step * (n0 + nw) / wall_time if wall_time > 0 else 0.0,
                  overtopped_mass=lost.mass, n_overtopped=lost.count, t_overtopped_first=lost.t_first,
-                 wall_penetration_max=pen_max)
+                 wall_penetration_max=pen_max, wall_penetration_at=pen_at)
     return _dataset(case, parts, series, stats, y_pt, nmax_pt, y_arr, nmax_arr)
 
 
