@@ -141,3 +141,20 @@ def wall_pair_force(x, y, u, v, rho, p, m, xw, yw, uw, vw, rhow, pw, on_wall, vo
         f = -RW[sel] * vol_w * (PW[sel] / RW[sel] ** 2 + p[i] / rho[i] ** 2 + pi)
         total -= m[i] * np.sum(f * gx)
     return total
+
+
+def wall_check(x, y, x_wall, top, depth):
+    """solver.sph.overtopping.wall_check in numpy: (gone mask, n_through, deepest, k_deepest).
+
+    gone: past a wall face by more than below the top; through: the others beyond the dummy
+    layers (or NaN); deepest: distance of the others' centres to the tank or the air above the tops."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    b = np.maximum(-x, x - x_wall)
+    gone = (b > 0.0) & (b > top - y)
+    inside = (x >= -depth) & (x <= x_wall + depth) & (y >= -depth)
+    n_through = int(np.count_nonzero(~inside & ~gone))
+    bx, by = np.maximum(b, 0.0), np.maximum(-y, 0.0)
+    side = np.where(by > 0.0, bx, np.minimum(bx, np.maximum(top - y, 0.0)))
+    d = np.where(gone | ~np.isfinite(x) | ~np.isfinite(y), 0.0, np.hypot(side, by))
+    k = int(np.argmax(d)) if d.size and d.max() > 0.0 else -1
+    return gone, n_through, (float(d[k]) if k >= 0 else 0.0), k

@@ -3,6 +3,7 @@
 import numba
 import numpy as np
 import pytest
+import reference as ref
 
 from solver.config import Case
 from solver.post.filters import default_tau, filter_run
@@ -15,28 +16,48 @@ LOW_WALL = {"geometry": {"dx": 0.03, "wall_distance": 0.3, "tank_height": 0.35},
             "numerics": {"t_end": 5.0, "max_overtopped_fraction": 1.0}, "output": {"snapshot_T": [5.0]}}
 
 
-def test_over_the_top_and_through_a_wall_masks():
-    x_wall, top, depth = 1.0, 1.5, 0.08
-    x = np.array([0.5, 1.02, 1.02, -0.01, 0.5, 1.1, -0.1, 0.5, 0.5, np.nan, 1.03, -0.03, 1.005, 1.08])
-    y = np.array([0.1, 1.49, 1.5, 1.6, 1.7, 0.5, 0.5, -0.07, -0.09, 0.1, 1.49, 1.48, 1.49, 1.35])
-    # above the top past a face, or round the crest (past the face by more than below the top)
-    np.testing.assert_array_equal(overtopping.over_the_top(x, y, x_wall, top),
-                                  [0, 1, 1, 1, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0])
-    np.testing.assert_array_equal(overtopping.through_a_wall(x, y, x_wall, depth),
-                                  [0, 0, 0, 0, 0, 1, 1, 0, 1, 1, 0, 0, 0, 0])
+def _check(x, y, x_wall=1.0, top=1.5, depth=0.08):
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    gone = np.empty(x.size, np.bool_)
+    n_gone, n_through, deepest, k = overtopping.wall_check(x, y, x_wall, top, depth, gone)
+    return gone, n_gone, n_through, deepest, k
 
 
-def test_penetration_is_the_distance_to_where_fluid_may_be():
+def test_wall_check_over_the_top_and_through_a_wall():
+    x = [0.5, 1.02, 1.02, -0.01, 0.5, 1.1, -0.1, 0.5, 0.5, np.nan, 1.03, -0.03, 1.005, 1.08]
+    y = [0.1, 1.49, 1.5, 1.6, 1.7, 0.5, 0.5, -0.07, -0.09, 0.1, 1.49, 1.48, 1.49, 1.35]
+    gone, n_gone, n_through, _, _ = _check(x, y)
+    # over: above the top past a face, or round the crest (past the face by more than below the top)
+    np.testing.assert_array_equal(gone, [0, 1, 1, 1, 0, 0, 0, 0, 0, 0, 1, 1, 0, 0])
+    assert n_gone == 5
+    # through: beyond the dummy layers (x 1.1, x -0.1, y -0.09, NaN) and not over the top
+    assert n_through == 4
+
+
+def test_wall_check_depth_is_the_distance_to_where_fluid_may_be():
     def pen(x, y):
-        return overtopping.penetration(np.array([x]), np.array([y]), 1.0, 1.5)[0]
+        return _check([x], [y])[3]
 
     assert pen(0.5, 0.1) == 0.0 and pen(1.0, 0.1) == 0.0 and pen(1.05, 1.6) == 0.0
     assert pen(1.02, 0.5) == pytest.approx(0.02)      # behind the downstream face
     assert pen(-0.03, 0.5) == pytest.approx(0.03)     # behind the upstream face
-    assert pen(1.03, 1.49) == pytest.approx(0.01)     # in the wall's crest: nearer the top
+    assert pen(1.005, 1.49) == pytest.approx(0.005)   # in the wall's crest, nearer the face than the top
     assert pen(0.5, -0.02) == pytest.approx(0.02)     # in the bed
     assert pen(1.03, -0.04) == pytest.approx(0.05)    # in the corner block: distance to the corner
-    assert overtopping.penetration(np.array([0.5, 1.02, 0.3]), np.array([0.1, 0.5, 0.2]), 1.0, 1.5)[1] == 1
+    assert _check([0.5, 1.02, 0.3], [0.1, 0.5, 0.2])[4] == 1
+
+
+def test_wall_check_matches_the_numpy_reference():
+    rng = np.random.default_rng(7)
+    n = 4000
+    x = rng.uniform(-0.15, 1.15, n)
+    y = rng.uniform(-0.15, 1.65, n)
+    x[::97] = np.nan
+    gone, n_gone, n_through, deepest, k = _check(x, y)
+    r_gone, r_through, r_deepest, r_k = ref.wall_check(x, y, 1.0, 1.5, 0.08)
+    np.testing.assert_array_equal(gone, r_gone)
+    assert (n_gone, n_through, k) == (int(r_gone.sum()), r_through, r_k)
+    assert deepest == pytest.approx(r_deepest, rel=1e-14)
 
 
 def test_overtopped_counter_and_initial_order():
@@ -75,7 +96,8 @@ def test_low_wall_overtopped_volume_is_the_mass_lost_from_the_tank(low_wall):
     # the first loss follows the surge's arrival at the wall (T ~ 2), the rest stay inside the tank
     assert 1.5 < ds.attrs["T_overtopped_first"] < 5.0
     y_end = ds["y_snap"].values[-1][~gone]
-    assert not overtopping.through_a_wall(x_end[~gone], y_end, parts.x_wall, parts.n_layers * parts.dx).any()
+    left = _check(x_end[~gone], y_end, parts.x_wall, case.geometry.tank_height, parts.n_layers * parts.dx)
+    assert left[1:3] == (0, 0)  # none over a top, none through a wall
     assert ds.attrs["wall_penetration_max"] < parts.dx
 
 

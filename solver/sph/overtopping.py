@@ -1,7 +1,7 @@
 """Fluid leaving the open tank over a wall top (overtopping), and the wall-penetration check.
 
 The tank is open: a fluid particle whose centre is past a wall face (x < 0 or x > x_wall) by more
-than it is below the wall top (y = tank_height) has gone over that wall (:func:`over_the_top`). It leaves the
+than it is below the wall top (y = tank_height) has gone over that wall (:func:`wall_check`). It leaves the
 simulation (as DualSPHysics excludes the particles that leave its domain) and is counted: its mass
 goes to the overtopped mass, a result of the run, not an error. The time loop checks at every
 Verlet-list rebuild (a particle has moved at most skin/2 = 0.15 h since the last one) and drops the
@@ -22,40 +22,62 @@ import math
 
 import numpy as np
 
+from ._numba import JIT, njit
 
-def over_the_top(x, y, x_wall, top):
-    """Mask of the fluid particles [x, y in m] that have passed over a wall top: past a wall face
-    (x < 0 or x > x_wall) by more than they are below the top, b > max(top - y, 0) with
-    b = max(-x, x - x_wall): above the top (y >= top), or round the crest, the convex corner of
-    a wall n_l dx thick, on the far side of its diagonal from the inner top corner. Before issue
-    18's fix a jet that wrapped round the crest with its centre 0.1-0.9 dx below the top, then slid
-    down the outer face, was taken for a particle through the wall."""
-    b = np.maximum(-x, x - x_wall)
-    return (b > 0.0) & (b > top - y)
+
+@njit(**JIT)
+def wall_check(x, y, x_wall, top, depth, gone):
+    """One pass over the fluid [x, y in m] at a list rebuild; fills the mask ``gone`` and returns
+    (n_gone, n_through, deepest, k_deepest).
+
+    gone[i]: particle i has passed over a wall top: past a wall face (x < 0 or x > x_wall) by
+    more than it is below the top, b > max(top - y, 0) with b = max(-x, x - x_wall): above the top
+    (y >= top), or round the crest, the convex corner of a wall n_l dx thick, on the far side of
+    its diagonal from the inner top corner (a jet that wraps round the crest with its centre
+    0.1-0.9 dx below the top, then slides down the outer face, was taken for a particle through
+    the wall before this check).
+
+    Of the others: n_through counts those beyond the dummy layers of a wall or the bed (``depth``
+    = n_l dx behind each face; NaN positions included): a numerical failure. deepest [m] is the
+    largest distance of a centre to the region the fluid may occupy (the tank, 0 <= x <= x_wall,
+    y >= 0, and the air above the wall tops): behind a side wall min(distance behind the face,
+    distance below the top), in a corner block the distance to the corner; a centre on a face reads
+    0, the initial lattice keeps dx/2 from it. k_deepest is its index (-1: none deeper than 0).
+    """
+    n_gone = 0
+    n_through = 0
+    deepest = 0.0
+    k_deepest = -1
+    for i in range(x.shape[0]):
+        xi = x[i]
+        yi = y[i]
+        b = -xi if -xi > xi - x_wall else xi - x_wall
+        g = b > 0.0 and b > top - yi
+        gone[i] = g
+        if g:
+            n_gone += 1
+            continue
+        if not (xi >= -depth and xi <= x_wall + depth and yi >= -depth):
+            n_through += 1
+        bx = b if b > 0.0 else 0.0
+        by = -yi if yi < 0.0 else 0.0
+        if by > 0.0:
+            side = bx
+        else:
+            below_top = top - yi if top > yi else 0.0
+            side = bx if bx < below_top else below_top
+        d = math.sqrt(side * side + by * by)
+        if d > deepest:
+            deepest = d
+            k_deepest = i
+    return n_gone, n_through, deepest, k_deepest
 
 
 def through_a_wall(x, y, x_wall, depth):
     """Mask of the fluid particles beyond the dummy layers of a wall or the bed (``depth`` = n_l dx
-    behind each face): a numerical failure (NaN positions included)."""
+    behind each face; NaN positions included), for the error message."""
     inside = (x >= -depth) & (x <= x_wall + depth) & (y >= -depth)
     return ~inside
-
-
-def penetration(x, y, x_wall, top):
-    """Deepest fluid particle centre inside a wall or the bed [m]: the largest distance from a
-    centre to the region the fluid may occupy (the tank, 0 <= x <= x_wall, y >= 0, and everything
-    above the wall tops, y >= top); 0 when all centres lie there. Behind a side wall below its top
-    the depth is min(distance behind the face, distance below the top); in a corner block it is the
-    distance to the corner. A centre on a face reads 0; the initial lattice keeps dx/2 from it.
-    Returns (depth, index of the deepest particle; -1 when there are none)."""
-    bx = np.maximum(np.maximum(-x, x - x_wall), 0.0)  # behind a side wall's face
-    by = np.maximum(-y, 0.0)                          # below the bed
-    side = np.where(by > 0.0, bx, np.minimum(bx, np.maximum(top - y, 0.0)))
-    depth = np.hypot(side, by)
-    if not depth.size:
-        return 0.0, -1
-    k = int(np.argmax(depth))
-    return float(depth[k]), k
 
 
 class Overtopped:

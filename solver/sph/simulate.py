@@ -178,6 +178,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     xo, yo = x[order], y[order]
     lists.build(xo, yo, cs)
     lists.stale(xo, yo)
+    overtopping.wall_check(xo, yo, parts.x_wall, wall_top, depth, np.empty(n, np.bool_))
     lists.reset()  # the timed loop builds its own lists
     eos.pressure_field(rho, rho0, c0, gam, p)
     boundary.wall_state(xw, yw, txw, tyw, xo, yo, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
@@ -200,8 +201,11 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         report.start()
     while True:
         if lists.stale(x, y):
-            gone = overtopping.over_the_top(x, y, parts.x_wall, wall_top)
-            if gone.any():  # left the open tank over a wall top: counted, then dropped (module doc)
+            gone = np.empty(n, np.bool_)
+            n_gone, n_through, pen, k = overtopping.wall_check(x, y, parts.x_wall, wall_top, depth, gone)
+            if pen > pen_max:
+                pen_max, pen_at = pen, (x[k], y[k], t / tscale)
+            if n_gone:  # left the open tank over a wall top: counted, then dropped (module doc)
                 keep = lost.remove(gone, t, m)
                 if lost.exceeded():
                     raise SimulationError(
@@ -212,11 +216,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
                 n = x.size
                 p, acc_x, acc_y, drho, visc, fx_buf = (np.empty(n) for _ in range(6))
                 ident = np.arange(n)
-            pen, k = overtopping.penetration(x, y, parts.x_wall, wall_top)
-            if pen > pen_max:
-                pen_max, pen_at = pen, (x[k], y[k], t / tscale)
             order, cs, outside = grid.sort(x, y)
-            if outside or overtopping.through_a_wall(x, y, parts.x_wall, depth).any():
+            if outside or n_through:
                 raise SimulationError(_escape_message(x, y, grid, parts, case, t / tscale))
             x, y, u, v, rho, ids, m = x[order], y[order], u[order], v[order], rho[order], ids[order], m[order]
             u_old, v_old, rho_old = u_old[order], v_old[order], rho_old[order]
