@@ -72,6 +72,20 @@ def test_overtopped_counter_and_initial_order():
     np.testing.assert_array_equal(out, [0.0, np.nan, 20.0])
 
 
+def test_a_particle_beyond_the_dummy_layers_below_the_top_is_reported_through_the_wall():
+    from types import SimpleNamespace
+
+    from solver.sph.simulate import _escape_message
+
+    parts = SimpleNamespace(x_wall=1.0, n_layers=4, dx=0.02)
+    grid = SimpleNamespace(x0=-0.08, y0=-0.08, xmax=1.2, ymax=3.0)  # cells reach past the outer face
+    x, y = np.array([0.5, 1.09]), np.array([0.2, 0.6])
+    msg = _escape_message(x, y, grid, parts, None, 4.0)
+    assert msg.startswith("1 fluid particle(s) left the tank at T = 4.0000") and "through a side wall" in msg
+    msg = _escape_message(np.array([1.05]), np.array([-0.09]), grid, parts, None, 4.0)
+    assert "through the bed" in msg
+
+
 @pytest.fixture(scope="module")
 def low_wall():
     case = Case.from_dict(LOW_WALL)
@@ -140,3 +154,19 @@ def test_issue_case_20mm_L015_overtops_instead_of_leaking():
     assert ds.attrs["n_overtopped_total"] >= 1
     assert 2.5 < ds.attrs["T_overtopped_first"] < 5.84
     assert ds.attrs["wall_penetration_max"] < ds.attrs["dx_eff"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dx, L, perturbation, seed", [(0.01, 0.075, 0.05, 1), (0.006, 0.15, 0.0, 0)])
+def test_close_walls_hold_to_T10(dx, L, perturbation, seed):
+    """The hardest cases of issue 18's table: 10 mm, L = 0.075 m, an ensemble member (the issue's
+    earliest stop, T = 3.86 at seed 0; seed 1 loses the most over the wall top, 5 particles) and
+    6 mm, L = 0.15 m (the deepest penetration measured, 0.99 dx at the downstream wall). Each
+    reaches T = 10 with no particle through a wall or the bed (that would stop the run) and no
+    centre past the second dummy layer."""
+    case = Case.from_dict({"geometry": {"dx": dx, "wall_distance": L, "perturbation": perturbation},
+                           "numerics": {"t_end": 10.0, "seed": seed}, "output": {"snapshot_T": []}})
+    ds = simulate(case, progress=False)
+    assert float(ds["T"].values[-1]) == pytest.approx(10.0)
+    assert ds.attrs["wall_penetration_max"] < 2.0 * ds.attrs["dx_eff"]
+    assert ds.attrs["overtopped_volume"] < 0.01 * case.geometry.column_length * case.geometry.column_height

@@ -1,6 +1,7 @@
 """The time loop: drives the jitted kernels and returns the run as an ``xarray.Dataset`` (no disk I/O).
 
-One step n -> n+1: when a fluid particle has moved more than skin/2 since the last rebuild, sort
+One step n -> n+1: when a fluid particle has moved more than skin/2 since the last rebuild, drop
+the particles that have left over a wall top (counted, :mod:`solver.sph.overtopping`), sort
 the fluid by cell and rebuild the Verlet lists (:mod:`solver.neighbours`); pressure by eq. (4),
 wall state (Adami extrapolation), every ``reinit_every`` steps the Shepard re-initialisation
 eq. (6), every ``sample_every`` steps the sensor readings eq. (7) (over the cell sort of the
@@ -279,9 +280,6 @@ def _escape_message(x, y, grid, parts, case, T):
         where = f"went through the bed (x = {xb:.4f} m, y = {yb:.4f} m)"
     elif yb >= grid.ymax:
         where = f"flew above y = {grid.ymax:.3f} m"
-    elif yb > case.geometry.tank_height:
-        where = (f"flew over a wall top (x = {xb:.4f} m, y = {yb:.4f} m; raise geometry.tank_height = "
-                 f"{case.geometry.tank_height:g} m)")
     else:
         where = f"went through a side wall (x = {xb:.4f} m, y = {yb:.4f} m)"
     return f"{k.size} fluid particle(s) left the tank at T = {T:.4f}: the first {where}"
