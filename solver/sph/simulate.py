@@ -1,6 +1,7 @@
 """The time loop: drives the jitted kernels and returns the run as an ``xarray.Dataset`` (no disk I/O).
 
-One step n -> n+1: when a fluid particle has moved more than skin/2 since the last rebuild, sort
+One step n -> n+1: when a fluid particle has moved more than skin/2 since the last rebuild, drop
+the particles that have left over a wall top (counted, :mod:`solver.sph.overtopping`), sort
 the fluid by cell and rebuild the Verlet lists (:mod:`solver.sph.neighbours`); pressure by eq. (4),
 wall state (Adami extrapolation), every ``reinit_every`` steps the Shepard re-initialisation
 eq. (6), every ``sample_every`` steps the sensor readings eq. (7) (over the cell sort of the
@@ -20,7 +21,7 @@ import numpy as np
 import xarray as xr
 
 from ..config import Case
-from . import boundary, eos, equations, geometry, integrator, sensors, wallforce
+from . import boundary, eos, equations, geometry, integrator, overtopping, sensors, wallforce
 from .gauges import Gauges
 from .kernel import SUPPORT
 from .kernel_cache import ensure_cached
@@ -49,6 +50,8 @@ class _Series:
     level: list = field(default_factory=list)
     u_mean: list = field(default_factory=list)
     flux: list = field(default_factory=list)
+    overtopped_mass: list = field(default_factory=list)
+    n_overtopped: list = field(default_factory=list)
 
 
 class Progress:
@@ -144,6 +147,9 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         Progress(nu.t_end, n + nw) if progress else None)
 
     ident = np.arange(n)  # the arrays are in cell order of the last rebuild
+    n0, wall_top, depth = n, case.geometry.tank_height, n_l * parts.dx
+    lost = overtopping.Overtopped(np.sum(m), nu.max_overtopped_fraction)
+    pen_max, pen_at = 0.0, (math.nan,) * 3  # deepest fluid centre in a wall [m], its x, y [m], T
 
     def set_walls():
         boundary.wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
@@ -167,6 +173,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         series.column_height_left.append(sensors.column_height(x, y, parts.dx, h))
         for name, val in zip(("level", "u_mean", "flux"), gauges.read(x, y, u, p, rho, m, ident, cs, ga, h)):
             getattr(series, name).append(val)
+        series.overtopped_mass.append(lost.mass)
+        series.n_overtopped.append(lost.count)
         dev = np.max(np.abs(rho / rho0 - 1.0))
         if not (dev <= nu.max_density_deviation):
             raise SimulationError(f"density left the band |rho/rho0 - 1| <= {nu.max_density_deviation:g} "
@@ -174,15 +182,16 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
             raise SimulationError(f"NaN velocity at T = {t / tscale:.4f}")
         while snap_t and t / tscale >= snap_t[0] - 1e-12:
-            back = np.argsort(ids)  # snapshots in initial particle order
-            series.snapshots.append((snap_t.pop(0), t, x[back], y[back], u[back], v[back],
-                                     p[back], rho[back]))
+            # snapshots in initial particle order (NaN: left over a wall top)
+            series.snapshots.append((snap_t.pop(0), t, *(overtopping.in_initial_order(ids, n0, a)
+                                                          for a in (x, y, u, v, p, rho))))
 
     # load (or compile) every kernel before the timed loop
     order, cs, _ = grid.sort(x, y)
     xo, yo = x[order], y[order]
     lists.build(xo, yo, cs)
     lists.stale(xo, yo)
+    overtopping.wall_check(xo, yo, parts.x_wall, wall_top, depth, np.empty(n, np.bool_))
     lists.reset()  # the timed loop builds its own lists
     eos.pressure_field(rho, rho0, c0, gam, p)
     boundary.wall_state(xw, yw, txw, tyw, xo, yo, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
@@ -206,8 +215,23 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         report.start()
     while True:
         if lists.stale(x, y):
+            gone = np.empty(n, np.bool_)
+            n_gone, n_through, pen, k = overtopping.wall_check(x, y, parts.x_wall, wall_top, depth, gone)
+            if pen > pen_max:
+                pen_max, pen_at = pen, (x[k], y[k], t / tscale)
+            if n_gone:  # left the open tank over a wall top: counted, then dropped (module doc)
+                keep = lost.remove(gone, t, m)
+                if lost.exceeded():
+                    raise SimulationError(
+                        f"overtopped mass {lost.fraction:.3g} of the column exceeds numerics."
+                        f"max_overtopped_fraction = {nu.max_overtopped_fraction:g} at T = {t / tscale:.4f}")
+                x, y, u, v, rho, ids, m = x[keep], y[keep], u[keep], v[keep], rho[keep], ids[keep], m[keep]
+                u_old, v_old, rho_old = u_old[keep], v_old[keep], rho_old[keep]
+                n = x.size
+                p, acc_x, acc_y, drho, visc, fx_buf = (np.empty(n) for _ in range(6))
+                ident = np.arange(n)
             order, cs, outside = grid.sort(x, y)
-            if outside:
+            if outside or n_through:
                 raise SimulationError(_escape_message(x, y, grid, parts, case, t / tscale))
             x, y, u, v, rho, ids, m = x[order], y[order], u[order], v[order], rho[order], ids[order], m[order]
             u_old, v_old, rho_old = u_old[order], v_old[order], rho_old[order]
@@ -250,15 +274,18 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     wall_time = time.perf_counter() - wall0
     stats = dict(n_steps=step, wall_time_s=wall_time, dt_min=min(dts) if dts else 0.0,
                  dt_max=max(dts) if dts else 0.0, dt_mean=float(np.mean(dts)) if dts else 0.0,
-                 mach_max=math.sqrt(vmax2) / c0, n_fluid=n, n_boundary=nw, n_list_builds=lists.n_builds,
-                 particle_steps_per_s=step * (n + nw) / wall_time if wall_time > 0 else 0.0)
+                 mach_max=math.sqrt(vmax2) / c0, n_fluid=n0, n_boundary=nw, n_list_builds=lists.n_builds,
+                 particle_steps_per_s=step * (n0 + nw) / wall_time if wall_time > 0 else 0.0,
+                 overtopped_mass=lost.mass, n_overtopped=lost.count, t_overtopped_first=lost.t_first,
+                 wall_penetration_max=pen_max, wall_penetration_at=pen_at)
     stats["gauges"] = gauges
     return _dataset(case, parts, series, stats, y_pt, nmax_pt, y_arr, nmax_arr)
 
 
 def _escape_message(x, y, grid, parts, case, T):
-    """Where particles left the neighbour grid (through a wall, over a wall top, or NaN)."""
+    """Where particles left the tank (through a wall or the bed, above the neighbour grid, or NaN)."""
     bad = ~((x >= grid.x0) & (x < grid.xmax) & (y >= grid.y0) & (y < grid.ymax))
+    bad |= overtopping.through_a_wall(x, y, parts.x_wall, parts.n_layers * parts.dx)
     k = np.flatnonzero(bad)
     xb, yb = x[k[0]], y[k[0]]
     if not (np.isfinite(xb) and np.isfinite(yb)):
@@ -267,9 +294,6 @@ def _escape_message(x, y, grid, parts, case, T):
         where = f"went through the bed (x = {xb:.4f} m, y = {yb:.4f} m)"
     elif yb >= grid.ymax:
         where = f"flew above y = {grid.ymax:.3f} m"
-    elif yb > case.geometry.tank_height:
-        where = (f"flew over a wall top (x = {xb:.4f} m, y = {yb:.4f} m; raise geometry.tank_height = "
-                 f"{case.geometry.tank_height:g} m)")
     else:
         where = f"went through a side wall (x = {xb:.4f} m, y = {yb:.4f} m)"
     return f"{k.size} fluid particle(s) left the tank at T = {T:.4f}: the first {where}"
