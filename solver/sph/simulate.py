@@ -147,7 +147,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
         Progress(nu.t_end, n + nw) if progress else None)
 
     ident = np.arange(n)  # the arrays are in cell order of the last rebuild
-    n0, wall_top, depth = n, case.geometry.tank_height, n_l * parts.dx
+    n0, wall_top, depth = n, case.geometry.tank_height, parts.n_layers * parts.dx
     lost = overtopping.Overtopped(np.sum(m), nu.max_overtopped_fraction)
     pen_max, pen_at = 0.0, (math.nan,) * 3  # deepest fluid centre in a wall [m], its x, y [m], T
 
