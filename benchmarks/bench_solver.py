@@ -142,6 +142,15 @@ def _machine() -> str:
     return f"{os.cpu_count()} cores ({model}), Numba {numba.__version__}"
 
 
+def _load_process(dx: float) -> subprocess.Popen:
+    """A solver run on 2 threads (the Lobovsky case at dx, long enough to outlast a row)."""
+    code = ("import numba; numba.set_num_threads(2)\n"
+            "from solver.config import Case\nfrom solver.sph.simulate import simulate\n"
+            f"simulate(Case.from_dict({{'geometry': {{'dx': {dx!r}}}, 'numerics': {{'t_end': 100.0}},"
+            " 'output': {'snapshot_T': []}}), progress=False)")
+    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
 def measure(args) -> list[dict]:
     """Every row in a fresh process, printed as it comes."""
     t_ends = args.t_end if len(args.t_end) == len(args.dx) else [args.t_end[0]] * len(args.dx)
@@ -169,11 +178,3 @@ def measure(args) -> list[dict]:
 if __name__ == "__main__":
     main()
 
-
-def _load_process(dx: float) -> subprocess.Popen:
-    """A solver run on 2 threads (the Lobovsky case at dx, long enough to outlast a row)."""
-    code = ("import numba; numba.set_num_threads(2)\n"
-            "from solver.config import Case\nfrom solver.sph.simulate import simulate\n"
-            f"simulate(Case.from_dict({{'geometry': {{'dx': {dx!r}}}, 'numerics': {{'t_end': 100.0}},"
-            " 'output': {'snapshot_T': []}}), progress=False)")
-    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

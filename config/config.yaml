@@ -11,7 +11,7 @@ case:
 # one filtering per (simulation, tau).
 sweep:
   dx: [0.02, 0.014, 0.01]                    # m   three spacings (ratio ~1.4): grid convergence (GCI)
-  wall_distance: [0.3, 0.45, 0.6, 1.01, 1.5, 2.1]  # m   L/H = 1 ... 7; add 0.075, 0.15 (L/H 0.25, 0.5) with issue 18
+  wall_distance: [0.075, 0.15, 0.3, 0.6, 1.01, 2.1]  # m   L/H = 0.25 ... 7, dense at the close walls
   tau: [0.002, 0.004, 0.008]                 # s   filter period of eq. (8) (coarse dx needs the longer ones)
 
 # An ensemble per case: members 0 ... N-1 differ only in their initial jitter (seed k). At every dx:
