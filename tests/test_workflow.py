@@ -201,9 +201,9 @@ def test_dry_run_default(wf):
     c = _job_counts(r.stdout)
     full = yaml.safe_load((wf / "config/config.yaml").read_text())
     cfg, ens = full["sweep"], full["ensemble"]
-    # every dx runs member 0; the ensemble's dx (the finest) run all members
-    assert ens["dx"] == "finest"
-    n_runs = len(cfg["wall_distance"]) * (len(cfg["dx"]) + (ens["members"] - 1))
+    # ensembles at every dx (ensemble.dx null, issue 20): every dx runs every member
+    assert ens["dx"] is None
+    n_runs = len(cfg["wall_distance"]) * len(cfg["dx"]) * ens["members"]
     assert c["simulate"] == n_runs
     assert c["filter"] == c["metrics"] == n_runs * len(cfg["tau"])
     assert c["warmup"] == 1 and c["aggregate"] == 1 and c["answer"] == 1 and c["fig_answer"] == 1
@@ -211,20 +211,29 @@ def test_dry_run_default(wf):
     assert "results/runs/dx~0.014/wall_distance~0.6/member~0/run.nc" in r.stdout
     assert "results/filtered/dx~0.01/wall_distance~1.01/member~2/tau~0.002/filtered.nc" in r.stdout
     # one free-flow run per (dx, member), shared by every distance (issue 20)
-    assert c["simulate_free"] == c["inflow"] == len(cfg["dx"]) + len(ens["dx"]) * (ens["members"] - 1)
+    assert c["simulate_free"] == c["inflow"] == len(cfg["dx"]) * ens["members"]
     assert "results/free/dx~0.02/member~1/inflow.nc" in r.stdout
 
 
 def test_a_config_of_ones_own_that_sets_only_the_sweep_runs(wf):
-    """Snakemake merges --configfile over config/config.yaml: its ensemble.dx ('finest') follows the
-    user's sweep.dx (a literal list there would survive the merge and name a dx the sweep lacks)."""
+    """Snakemake merges --configfile over config/config.yaml: its ensemble.dx (null: every dx; or
+    'finest') follows the user's sweep.dx (a literal list there would survive the merge and name a
+    dx the sweep lacks)."""
     (wf / "my.yaml").write_text("sweep:\n  dx: [0.012, 0.008]\n  wall_distance: [0.6, 1.01]\n  tau: [0.004]\n")
     r = snakemake(wf, "-n", "--cores", "2", "--configfile", "my.yaml")
     assert r.returncode == 0, r.stderr + r.stdout
     members = yaml.safe_load((wf / "config/config.yaml").read_text())["ensemble"]["members"]
+    assert _job_counts(r.stdout)["simulate"] == 2 * 2 * members
+    for dx in ("0.008", "0.012"):
+        assert f"results/runs/dx~{dx}/wall_distance~1.01/member~{members - 1}/run.nc" in r.stdout
+    assert "dx~0.01/" not in r.stdout  # the default sweep's dx did not survive the merge
+    # 'finest' follows the user's sweep too: the coarser dx runs member 0 only
+    (wf / "mine.yaml").write_text("sweep:\n  dx: [0.012, 0.008]\n  wall_distance: [0.6, 1.01]\n  tau: [0.004]\n"
+                                  "ensemble:\n  dx: finest\n")
+    r = snakemake(wf, "-n", "--cores", "2", "--configfile", "mine.yaml")
+    assert r.returncode == 0, r.stderr + r.stdout
     assert _job_counts(r.stdout)["simulate"] == 2 * (2 + members - 1)
     assert f"results/runs/dx~0.008/wall_distance~1.01/member~{members - 1}/run.nc" in r.stdout
-    assert "results/runs/dx~0.012/wall_distance~1.01/member~0/run.nc" in r.stdout
     assert "dx~0.012/wall_distance~1.01/member~1/" not in r.stdout
 
 
