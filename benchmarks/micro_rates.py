@@ -16,7 +16,7 @@ import numba
 import numpy as np
 
 from solver.config import Case
-from solver.sph import boundary, eos, equations, geometry
+from solver.sph import boundary, equations, geometry
 from solver.sph.kernel import SUPPORT
 from solver.sph.neighbours import SKIN_FACTOR, VerletLists
 
@@ -49,8 +49,8 @@ for sk in skins:
     x, y, rho, m = x[o], y[o], P.rho[o], P.mass[o]
     n = x.size
     u, v = rng.normal(0, .3, n), rng.normal(0, .3, n)
-    p = np.empty(n)
-    eos.pressure_field(rho, ph.rho0, c0, ph.gamma, p)
+    p, inv_rho, vol, prho2 = (np.empty(n) for _ in range(4))
+    equations.fluid_terms(rho, m, ph.rho0, c0, ph.gamma, p, inv_rho, vol, prho2)
     lists = VerletLists(grid, SUPPORT * h, skin, P.dx, xw, yw, csw)
     lists.build(x, y, cs)
     nw = xw.size
@@ -65,9 +65,9 @@ for sk in skins:
     nbr, cnt, nbrw, cntw = lists.fluid_args
 
     def rates():
-        equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, xw, yw, uw, vw, rhow, pw, nbrw, cntw, m, P.vol_w,
-                              h, c0, ph.alpha, ph.beta, ph.delta, ph.g, ph.delta * ph.delta_wall_weight,
-                              ph.delta_hydrostatic * ph.rho0 * ph.g / c0 ** 2, *out)
+        equations.fluid_rates(x, y, u, v, rho, inv_rho, vol, prho2, nbr, cnt, xw, yw, uw, vw, rhow, pw, nbrw, cntw,
+                              m, P.vol_w, h, c0, ph.alpha, ph.beta, ph.delta, ph.g, ph.delta * ph.delta_wall_weight,
+                              ph.delta_hydrostatic * ph.rho0 * ph.g / c0 ** 2, *lists.pair_args, *out)
 
     state = [x, y, u, v, rho, m, u.copy(), v.copy(), rho.copy(), np.arange(n)]
 

@@ -11,17 +11,18 @@ step and the share of the time-stepping loop.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from collections import defaultdict
 
 import numba
 
 from solver.config import Case
-from solver.sph import boundary, eos, equations, gauges, integrator, neighbours, sensors, simulate, wallforce
+from solver.sph import boundary, equations, gauges, integrator, kernel_cache, neighbours, sensors, simulate, wallforce
 
 #: (module or class, attribute) of every timed call
 TIMED = [
-    (equations, "fluid_rates"), (eos, "pressure_field"), (boundary, "wall_state"),
+    (equations, "fluid_rates"), (equations, "fluid_terms"), (boundary, "wall_state"),
     (integrator, "shepard_density"), (integrator, "time_step"), (integrator, "verlet_step"),
     (sensors, "sensor_readings"), (sensors, "apply_threshold"), (sensors, "surge_front"),
     (sensors, "column_height"), (wallforce, "wall_pair_force"),
@@ -66,6 +67,7 @@ def main():
     case = Case.from_dict({"geometry": {"dx": args.dx}, "numerics": {"t_end": args.t_end},
                            "output": {"snapshot_T": []}})
     simulate.simulate(case.replace(t_end=0.01), progress=False)  # compile / load the cache
+    os.environ[kernel_cache.COMPILE_HERE] = "1"  # the kernels are in memory; wrapped, they are no dispatchers
     for threads in args.threads:
         stats, loop, steps = profile(case, threads)
         print(f"\ndx = {args.dx:g} m, T_end = {args.t_end:g}, {threads} thread(s): {steps} steps, loop {loop:.1f} s, "

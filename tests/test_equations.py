@@ -44,14 +44,20 @@ def _state(wall_distance):
     lists = VerletLists(grid, SUPPORT * P.h, skin, P.dx, s["xw"], s["yw"], csw)
     lists.build(s["x"], s["y"], cs)
     s["lists"] = lists
-    s["p"] = np.empty(n)
-    eos.pressure_field(s["rho"], ph.rho0, case.c0, ph.gamma, s["p"])
+    s["p"], s["inv_rho"], s["vol"], s["prho2"] = (np.empty(n) for _ in range(4))
+    s["rho_max"] = equations.fluid_terms(s["rho"], s["m"], ph.rho0, case.c0, ph.gamma, s["p"], s["inv_rho"],
+                                         s["vol"], s["prho2"])
     nw = s["xw"].size
     s["uw"], s["vw"], s["rhow"], s["pw"] = (np.zeros(nw) for _ in range(4))
-    boundary.wall_state(s["xw"], s["yw"], s["txw"], s["tyw"], s["x"], s["y"], s["u"], s["v"], s["rho"],
-                        s["p"], lists.wnbr, lists.wcnt, P.h, ph.g, ph.rho0, case.c0, ph.gamma,
-                        s["uw"], s["vw"], s["rhow"], s["pw"])
+    s["rhow_max"] = boundary.wall_state(s["xw"], s["yw"], s["txw"], s["tyw"], s["x"], s["y"], s["u"], s["v"],
+                                        s["rho"], s["p"], lists.wnbr, lists.wcnt, P.h, ph.g, ph.rho0, case.c0,
+                                        ph.gamma, s["uw"], s["vw"], s["rhow"], s["pw"])
     return s
+
+
+def _fluid(s):
+    """(x, y, u, v, rho, inv_rho, vol, prho2): the fluid arguments of fluid_rates."""
+    return tuple(s[k] for k in ("x", "y", "u", "v", "rho", "inv_rho", "vol", "prho2"))
 
 
 def test_eos_round_trip():
@@ -63,22 +69,27 @@ def test_eos_round_trip():
     assert eos.tait_pressure(rho0, rho0, c0, gamma) == 0.0
 
 
-def test_pressure_field_integer_gamma_by_products_and_pow_otherwise():
-    """pressure_field: gamma = 7 by repeated products within a few ulp of pow (eq. 4); a
-    non-integer gamma takes pow, as tait_pressure (there the ratio's ulp alone differs).
+def test_fluid_terms_integer_gamma_by_products_and_pow_otherwise():
+    """fluid_terms: gamma = 7 by repeated products within a few ulp of pow (eq. 4); a
+    non-integer gamma takes pow, as tait_pressure (there the ratio's ulp alone differs); the
+    per-particle values 1/rho, m/rho, p/rho^2 of the pair kernels and the largest density.
 
     Error budget of (rho/rho0)^gamma against pow, in ulp of the result: the ratio rho/rho0 may be
     1 ulp off (``arcp``: a multiplication by a hoisted 1/rho0), amplified gamma times; gamma - 1
     products of 0.5 ulp each; pow's own 1 ulp: 7 + 3 + 1 = 11 for gamma = 7, below 16."""
     rho0, c0 = 997.0, 34.3
     rho = np.linspace(900.0, 1100.0, 2001)
+    m = np.full(rho.size, 0.09)
     for gamma in (7.0, 1.0, 2.0, 7.5):
-        p = np.empty_like(rho)
-        eos.pressure_field(rho, rho0, c0, gamma, p)
+        p, inv_rho, vol, prho2 = (np.empty_like(rho) for _ in range(4))
+        assert equations.fluid_terms(rho, m, rho0, c0, gamma, p, inv_rho, vol, prho2) == 1100.0
         exact = np.array([eos.tait_pressure(r, rho0, c0, gamma) for r in rho])
         # relative to the scale of the (rho/rho0)^gamma term, not to p (p -> 0 at rho0)
         scale = c0 * c0 * rho0 / gamma * (rho / rho0) ** gamma
         assert np.max(np.abs(p - exact) / scale) < 16 * np.finfo(float).eps
+        np.testing.assert_allclose(inv_rho, 1 / rho, rtol=1e-15)
+        np.testing.assert_allclose(vol, m / rho, rtol=1e-15)
+        np.testing.assert_allclose(prho2, p / rho**2, rtol=1e-14, atol=1e-15 * np.abs(p / rho**2).max())
 
 
 def test_wall_state_matches_reference(state):
@@ -97,10 +108,11 @@ def test_fluid_rates_match_reference(state):
     n = s["x"].size
     ax, ay, dr, vis = (np.empty(n) for _ in range(4))
     nbr, cnt, nbrw, cntw = s["lists"].fluid_args
-    args = (s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], nbr, cnt, s["xw"], s["yw"], s["uw"], s["vw"],
+    args = (*_fluid(s), nbr, cnt, s["xw"], s["yw"], s["uw"], s["vw"],
             s["rhow"], s["pw"], nbrw, cntw, s["m"], s["P"].vol_w, s["P"].h, c.c0,
-            0.1, 0.05, ph.delta, ph.g, 0.5 * ph.delta, 0.8 * ph.rho0 * ph.g / c.c0 ** 2)
-    equations.fluid_rates(*args, ax, ay, dr, vis)
+            0.1, 0.05, ph.delta, ph.g, 0.5 * ph.delta, 0.8 * ph.rho0 * ph.g / c.c0 ** 2, *s["lists"].pair_args)
+    a2max, vmax = equations.fluid_rates(*args, ax, ay, dr, vis)
+    assert a2max == np.max(ax * ax + ay * ay) and vmax == np.max(vis)  # the time step's inputs
     rax, ray, rdr = ref.rates(s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], s["m"], s["xw"], s["yw"],
                               s["uw"], s["vw"], s["rhow"], s["pw"], s["P"].vol_w, s["P"].h, c.c0, 0.1, 0.05,
                               ph.delta, ph.g, 0.5 * ph.delta, 0.8 * ph.rho0 * ph.g / c.c0 ** 2)
@@ -124,7 +136,7 @@ def test_shepard_matches_reference(state):
     out = np.empty(s["x"].size)
     nbr, cnt, nbrw, cntw = s["lists"].fluid_args
     integrator.shepard_density(s["x"], s["y"], s["rho"], nbr, cnt, s["xw"], s["yw"], s["rhow"], nbrw, cntw,
-                               s["m"], s["P"].vol_w, s["P"].h, out)
+                               s["m"], s["P"].vol_w, s["P"].h, *s["lists"].pair_args, out)
     np.testing.assert_allclose(out, ref.shepard(s["x"], s["y"], s["rho"], s["m"], s["xw"], s["yw"],
                                                 s["rhow"], s["P"].vol_w, s["P"].h), rtol=1e-12)
 
@@ -160,6 +172,7 @@ def test_momentum_conserved_without_gravity_and_walls():
     cs_w = np.zeros(grid.ncx * grid.ncy + 1, np.int64)
     lists = VerletLists(grid, 3 * h, skin, dx, empty, empty, cs_w)
     p = np.empty(n)
+    terms = [np.empty(n) for _ in range(3)]  # inv_rho, vol, prho2
     p0 = np.array([np.sum(m * u), np.sum(m * v)])
     scale = np.sum(m * np.hypot(u, v))
     for step in range(60):
@@ -169,16 +182,18 @@ def test_momentum_conserved_without_gravity_and_walls():
             x, y, u, v, rho, m = x[o], y[o], u[o], v[o], rho[o], m[o]
             u_old, v_old, rho_old = u_old[o], v_old[o], rho_old[o]
             lists.build(x, y, cs)
-        eos.pressure_field(rho, rho0, c0, gamma, p)
+        rho_max = equations.fluid_terms(rho, m, rho0, c0, gamma, p, *terms)
         ax, ay, dr, vis = (np.empty(n) for _ in range(4))
         nbr, cnt, nbrw, cntw = lists.fluid_args
-        equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, empty, empty, empty, empty, empty, empty, nbrw,
-                              cntw, m, dx * dx, h, c0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.0, ax, ay, dr, vis)
+        a2max, vmax = equations.fluid_rates(x, y, u, v, rho, *terms, nbr, cnt, empty, empty, empty, empty, empty,
+                                            empty, nbrw, cntw, m, dx * dx, h, c0, 0.1, 0.1, 0.1, 0.0, 0.1, 0.0,
+                                            *lists.pair_args, ax, ay, dr, vis)
         force_scale = np.sum(m * np.hypot(ax, ay))
         assert abs(np.sum(m * ax)) < 1e-12 * force_scale and abs(np.sum(m * ay)) < 1e-12 * force_scale
-        dt = integrator.time_step(ax, ay, vis, rho, empty, h, c0, rho0, gamma, 0.25)
+        dt = integrator.time_step(a2max, vmax, rho_max, h, c0, rho0, gamma, 0.25)
         new = [np.empty(n) for _ in range(5)]
-        integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, ax, ay, dr, dt, step % 40 == 0, *new)
+        integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, ax, ay, dr, dt, step % 40 == 0, m, rho0,
+                               c0, gamma, lists.x_ref, lists.y_ref, *new, p, *terms)
         u_old, v_old, rho_old = u, v, rho
         x, y, u, v, rho = new
     p1 = np.array([np.sum(m * u), np.sum(m * v)])
@@ -222,9 +237,9 @@ def test_pair_force_of_all_walls_is_the_fluids_momentum_change(state_at_wall):
     n = s["x"].size
     ax, ay, dr, vis = (np.empty(n) for _ in range(4))
     nbr, cnt, nbrw, cntw = s["lists"].fluid_args
-    equations.fluid_rates(s["x"], s["y"], s["u"], s["v"], s["rho"], s["p"], nbr, cnt, s["xw"], s["yw"],
+    equations.fluid_rates(*_fluid(s), nbr, cnt, s["xw"], s["yw"],
                           s["uw"], s["vw"], s["rhow"], s["pw"], nbrw, cntw, s["m"], s["P"].vol_w, s["P"].h,
-                          c.c0, 0.1, 0.05, ph.delta, ph.g, ph.delta, 0.0, ax, ay, dr, vis)
+                          c.c0, 0.1, 0.05, ph.delta, ph.g, ph.delta, 0.0, *s["lists"].pair_args, ax, ay, dr, vis)
     everywhere = np.ones(s["xw"].size, np.bool_)
     F_all = wallforce.wall_pair_force(*_pair_force_args(s, everywhere), np.empty(n))
     momentum_x = float(np.sum(s["m"] * ax))

@@ -76,9 +76,10 @@ def test_verlet_lists_cover_brute_force_after_moves_below_half_skin(seed):
         return {(int(i), int(j)) for i, j in pairs[d2 < support**2]}
 
     def brute(xa, ya, xb, yb, same):
+        """The pairs within 3h; of one set (same): each pair once, as (i, j > i) (half lists)."""
         d2 = (xa[:, None] - xb[None, :]) ** 2 + (ya[:, None] - yb[None, :]) ** 2
         bi, bj = np.nonzero(d2 < support**2)
-        return {(int(i), int(j)) for i, j in zip(bi, bj) if not (same and i == j)}
+        return {(int(i), int(j)) for i, j in zip(bi, bj) if not (same and i >= j)}
 
     assert within(lists.nbr, lists.cnt, x1, y1, x1, y1) == brute(x1, y1, x1, y1, True)
     assert within(lists.nbrw, lists.cntw, x1, y1, xw, yw) == brute(x1, y1, xw, yw, False)
@@ -92,8 +93,10 @@ def test_verlet_lists_cover_brute_force_after_moves_below_half_skin(seed):
 
 
 def within_radius(nbr, cnt, xa, ya, xb, yb, radius):
+    """The half lists hold exactly the pairs (i, j > i) within ``radius``, j increasing along a row."""
     pairs = list_pairs(nbr, cnt)
+    assert all(np.all(np.diff(nbr[i, :c]) > 0) for i, c in enumerate(cnt))
     d2 = (xa[:, None] - xb[None, :]) ** 2 + (ya[:, None] - yb[None, :]) ** 2
-    np.fill_diagonal(d2, np.inf)
+    d2[np.tril_indices_from(d2)] = np.inf
     bi, bj = np.nonzero(d2 < radius**2)
     return {(int(i), int(j)) for i, j in pairs} == {(int(i), int(j)) for i, j in zip(bi, bj)}

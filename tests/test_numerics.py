@@ -41,19 +41,15 @@ def test_shepard_reinit_leaves_no_odd_even_offset():
 
 def test_acoustic_dt_uses_largest_local_sound_speed():
     rho0, c0, gamma, h, cfl = 997.0, 24.0, 7.0, 0.003, 0.25
-    n = 50
-    zero = np.zeros(n)
-    rho = np.full(n, rho0)
-    assert integrator.time_step(zero, zero, zero, rho, np.zeros(0), h, c0, rho0, gamma, cfl) == \
-        pytest.approx(cfl * h / c0, rel=1e-12)
-    rho[7] = 1.03 * rho0  # 3 % compression: c = c0 * 1.03^3
-    dt = integrator.time_step(zero, zero, zero, rho, np.zeros(0), h, c0, rho0, gamma, cfl)
+    assert integrator.time_step(0.0, 0.0, rho0, h, c0, rho0, gamma, cfl) == pytest.approx(cfl * h / c0, rel=1e-12)
+    # 3 % compression (of a fluid or a wall particle: both enter the pair terms): c = c0 * 1.03^3
+    dt = integrator.time_step(0.0, 0.0, 1.03 * rho0, h, c0, rho0, gamma, cfl)
     assert dt == pytest.approx(cfl * h / (c0 * 1.03 ** 3), rel=1e-12)
-    # a compressed wall particle counts too (its density enters the pair terms)
-    rhow = np.full(10, rho0)
-    rhow[3] = 1.05 * rho0
-    dt = integrator.time_step(zero, zero, zero, rho, rhow, h, c0, rho0, gamma, cfl)
-    assert dt == pytest.approx(cfl * h / (c0 * 1.05 ** 3), rel=1e-12)
+    # expansion does not lower the sound speed below c0; the viscous rate and the force limit enter
+    assert integrator.time_step(0.0, 0.0, 0.98 * rho0, h, c0, rho0, gamma, cfl) == pytest.approx(cfl * h / c0)
+    assert integrator.time_step(0.0, 3.0, rho0, h, c0, rho0, gamma, cfl) == pytest.approx(cfl * h / (c0 + 3.0))
+    a2 = 1e12  # |a| = 1e6 m s-2: sqrt(h / |a|) below h / c0
+    assert integrator.time_step(a2, 0.0, rho0, h, c0, rho0, gamma, cfl) == pytest.approx(cfl * np.sqrt(h / 1e6))
 
 
 def test_column_at_rest_keeps_bed_pressure_and_force_over_T20():

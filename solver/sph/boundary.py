@@ -22,9 +22,11 @@ from .kernel import SUPPORT, exp_neg
 def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, nbr, cnt, h, g, rho0, c0, gamma,
                uw, vw, rhow, pw):
     """Fill uw, vw [m s-1], rhow [kg m-3], pw [Pa] of every wall particle from its fluid
-    neighbours within 3h (candidates: the Verlet list nbr[k, :cnt[k]], :mod:`solver.sph.neighbours`)."""
+    neighbours within 3h (candidates: the Verlet list nbr[k, :cnt[k]], :mod:`solver.sph.neighbours`);
+    return the largest wall density [kg m-3] (0 without wall particles)."""
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)
+    rmax = 0.0
     for i in prange(xw.shape[0]):
         xi = xw[i]
         yi = yw[i]
@@ -57,3 +59,5 @@ def wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, nbr, cnt, h, g, rho0, c0, g
             vw[i] = 0.0
         pw[i] = pi_
         rhow[i] = tait_density(pi_, rho0, c0, gamma)
+        rmax = max(rmax, rhow[i])
+    return rmax

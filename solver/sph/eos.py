@@ -1,6 +1,6 @@
 """Tait equation of state, eq. (4): p = c0^2 rho0 / gamma * ((rho/rho0)^gamma - 1)."""
 
-from ._numba import JIT, JIT_PARALLEL, njit, prange
+from ._numba import JIT, njit
 
 
 @njit(**JIT)
@@ -18,22 +18,21 @@ def tait_density(p, rho0, c0, gamma):
     return rho0 * base ** (1.0 / gamma)
 
 
-@njit(**JIT_PARALLEL)
-def pressure_field(rho, rho0, c0, gamma, p):
-    """Fill p[i] [Pa] from rho[i] by eq. (4).
-
-    For an integer gamma (1 ... 16; the default 7) (rho/rho0)^gamma is a product of gamma - 1
-    multiplications (within a few ulp of ``pow``, ~10x cheaper and SIMD); else ``pow``.
-    """
+@njit(**JIT)
+def integer_gamma(gamma):
+    """gamma as an integer 1 ... 16 where it is one (the default 7), else 0 (for :func:`tait_fast`)."""
     k = int(gamma)
-    if k == gamma and 1 <= k <= 16:
-        b = c0 * c0 * rho0 / gamma
-        for i in prange(rho.shape[0]):
-            s = rho[i] / rho0
-            r = s
-            for _ in range(k - 1):
-                r *= s
-            p[i] = b * (r - 1.0)
-    else:
-        for i in prange(rho.shape[0]):
-            p[i] = tait_pressure(rho[i], rho0, c0, gamma)
+    return k if k == gamma and 1 <= k <= 16 else 0
+
+
+@njit(**JIT)
+def tait_fast(rho, rho0, c0, gamma, k):
+    """p [Pa] of eq. (4); for an integer gamma k = :func:`integer_gamma` (> 0) (rho/rho0)^gamma is a
+    product of k - 1 multiplications (within a few ulp of ``pow``, ~10x cheaper and SIMD), else ``pow``."""
+    if k == 0:
+        return tait_pressure(rho, rho0, c0, gamma)
+    s = rho / rho0
+    r = s
+    for _ in range(k - 1):
+        r *= s
+    return c0 * c0 * rho0 / gamma * (r - 1.0)

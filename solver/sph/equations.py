@@ -1,30 +1,26 @@
 """Rates of change of the fluid particles: continuity eq. (2) with diffusion eq. (5), momentum eq. (3).
 
-Pair terms are small inlined functions (suffix ``_ij``); :func:`fluid_rates` gathers them over
-the neighbours j of every fluid particle i (``prange`` over i, writing only index i). The loop
-over j is branch-free and SIMD-vectorised (``JIT_PAIRS``: 4 partial sums per particle sum, in an
-order fixed by the particle's own list, so the result is deterministic and independent of the
-thread count; docs/speed.md, "Identity"). Wall
-(dummy) particles enter with the state set by :mod:`solver.sph.boundary`.
+Pair terms are small inlined functions (suffix ``_ij``). :func:`fluid_rates` computes every
+fluid pair once over the half lists and adds its terms to both particles, in the accumulation
+blocks of :mod:`solver.sph.pairs` (``prange`` over blocks; a fixed block count and a fixed-order
+reduction, so the result is deterministic and independent of the thread count; docs/speed.md,
+"Identity"); the fluid-wall pairs go to the fluid particle only. The loop over the j of one i is
+branch-free and SIMD-vectorised (``JIT_PAIRS``: 4 partial sums per particle sum, in an order
+fixed by the particle's own list). Wall (dummy) particles enter with the state set by
+:mod:`solver.sph.boundary`.
 
 Units: positions m, velocities m s-1, densities kg m-3, pressures Pa, masses kg (unit depth).
 """
 
 import math
 
-import numpy as np
-
-from ._numba import JIT, JIT_PAIRS, fmax, njit, prange
+from ._numba import JIT, JIT_PAIRS, JIT_PARALLEL, fmax, njit, prange
+from .eos import integer_gamma, tait_fast
 from .kernel import SUPPORT, w_and_grad
+from .pairs import slot
 
 #: eta^2 = ETA2_FACTOR * h^2 regularises 1/r^2 in Pi and the time-step limit
 ETA2_FACTOR = 0.01
-#: particles per scheduling chunk for the pair loops (``numba.parallel_chunksize``, set by the
-#: caller: set in jitted code it would stop the caching). The list lengths vary (free surface,
-#: walls), chunks taken in turn balance the threads; each i is computed alone, so the result does
-#: not depend on it. Measured at dx = 3 mm: 1 -> 2 threads 1.93x with 64, 1.68x with the default
-#: even split (benchmarks/micro_rates.py)
-PAIR_CHUNK = 64
 
 
 @njit(**JIT)
@@ -73,11 +69,20 @@ def momentum_ij(mprho2_j, m_j, prho2_i, mpi_ij, gx, gy):
     return f * gx, f * gy
 
 
+@njit(**JIT)
+def viscosity_pi_ij(mu_ij, inv_rho_i, inv_rho_j, c0, alpha, beta):
+    """Monaghan's artificial viscosity Pi_ij [m5 kg-1 s-2] of eq. (3), symmetric in i, j.
+
+    Pi = (-alpha c0 mu + beta mu^2) / rho_ij with mu = min(h v_ij.x_ij / (r^2 + eta^2), 0) and the
+    pair density as the mean of 1/rho (as :func:`artificial_viscosity_ij`, which is m_j times it)."""
+    return (-alpha * c0 * mu_ij + beta * mu_ij * mu_ij) * 0.5 * (inv_rho_i + inv_rho_j)
+
+
 @njit(**JIT_PAIRS)
-def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
+def fluid_rates(x, y, u, v, rho, inv_rho, vol, prho2, nbr, cnt,
                 xw, yw, uw, vw, rhow, pw, nbrw, cntw,
                 m, vol_w, h, c0, alpha, beta, delta, g, delta_wall, k_hydro,
-                acc_x, acc_y, drho, visc_rate):
+                blk, off, work, tmp, acc_x, acc_y, drho, visc_rate):
     """Fill the rates of every fluid particle i (eqs. 2, 3, 5) from fluid and wall neighbours.
 
     Diffusion eq. (5): coefficient ``delta`` for fluid pairs and ``delta_wall`` for fluid-wall
@@ -89,79 +94,142 @@ def fluid_rates(x, y, u, v, rho, p, nbr, cnt,
     (its lattice cell) and the mass rhow[j] * vol_w. acc_x, acc_y [m s-2] include gravity (0, -g);
     drho [kg m-3 s-1] includes the diffusion term D_i (fluid and wall neighbours; wall densities carry the
     hydrostatic extrapolation); visc_rate[i] = max_j |h v_ij.x_ij / (r^2 + eta^2)|
-    [m s-1] for the viscous time-step limit. The candidates j are the Verlet lists nbr[i, :cnt[i]]
-    (fluid) and nbrw[i, :cntw[i]] (wall) of :mod:`solver.sph.neighbours`; only pairs with r < 3h enter.
+    [m s-1] for the viscous time-step limit. Candidates: the half lists nbr[i, :cnt[i]] (fluid j > i;
+    each fluid pair is computed once and its terms go to i and j: the momentum terms are
+    antisymmetric, -m_j F nabla_i W to i and +m_i F nabla_i W to j with F = p_i/rho_i^2 +
+    p_j/rho_j^2 + Pi_ij) and nbrw[i, :cntw[i]] (wall) of :mod:`solver.sph.neighbours`; only pairs
+    with r < 3h enter. ``blk, off, work, tmp`` are the accumulation blocks of
+    :class:`solver.sph.pairs.PairBlocks` (fixed-order sums, independent of the thread count);
+    inv_rho = 1/rho [m3 kg-1], vol = m/rho [m2] and prho2 = p/rho^2 [m5 kg-1 s-2] come from
+    :func:`fluid_terms`. Returns (max_i |acc_i|^2 [m2 s-4], max_i visc_rate_i [m s-1]) for the
+    time step (:func:`solver.sph.integrator.time_step`).
     """
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)
     wnorm = 1.0 / (math.pi * h * h)
     eta2 = ETA2_FACTOR * h * h
     n = x.shape[0]
-    nw = xw.shape[0]
-    # per-particle factors (7 gathered values per fluid pair: x, y, u, v, vol, m, m p/rho^2)
-    # (wall particles: m = rhow vol_w, vol = vol_w)
-    inv_rho, vol, prho2, mprho2 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    mw, mprho2w = np.empty(nw), np.empty(nw)
+    nb = blk.shape[0] - 1
+    for b in prange(nb):
+        base = off[b] - blk[b]
+        for q in range(off[b], off[b + 1]):
+            work[q, 0] = 0.0
+            work[q, 1] = 0.0
+            work[q, 2] = 0.0
+            work[q, 3] = 0.0
+        t = tmp[b]
+        for i in range(blk[b], blk[b + 1]):
+            xi = x[i]
+            yi = y[i]
+            ui = u[i]
+            vi = v[i]
+            rhoi = rho[i]
+            inv_rhoi = inv_rho[i]
+            pri = prho2[i]
+            mi = m[i]
+            voli = vol[i]
+            ax = 0.0
+            ay = 0.0
+            dr = 0.0
+            vmax = 0.0
+            c = cnt[i]
+            # branch-free (SIMD) loop over the j > i: a candidate outside the support gets w = 0,
+            # so every term of the pair is exactly 0 and |mu| is masked out of the max; the
+            # terms of j go to the row scratch t, then to j's work entries
+            for k in range(c):
+                j = nbr[i, k]
+                rx = xi - x[j]
+                ryy = yi - y[j]
+                r2 = rx * rx + ryy * ryy
+                inside = r2 < supp2
+                w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2, inside)
+                volj = vol[j]
+                mj = m[j]
+                uij = ui - u[j]
+                vij = vi - v[j]
+                # eq. (2) for j: v_ji . nabla_j W_ji = v_ij . nabla_i W_ij; eq. (5) with drho_h odd
+                dr += continuity_ij(rhoi, volj, uij, vij, gx, gy)
+                dr += diffusion_ij(rhoi, mj, k_hydro * ryy, volj, w, delta, h, c0)
+                t[k, 0] = (continuity_ij(rho[j], voli, uij, vij, gx, gy)
+                           + diffusion_ij(rho[j], mi, -k_hydro * ryy, voli, w, delta, h, c0))
+                mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
+                vm = abs(mu) if inside else 0.0
+                vmax = fmax(vmax, vm)
+                t[k, 3] = vm
+                f = pri + prho2[j] + viscosity_pi_ij(min(mu, 0.0), inv_rhoi, inv_rho[j], c0, alpha, beta)
+                ax -= mj * f * gx
+                ay -= mj * f * gy
+                t[k, 1] = mi * f * gx
+                t[k, 2] = mi * f * gy
+            for k in range(c):
+                q = base + nbr[i, k]
+                work[q, 0] += t[k, 0]
+                work[q, 1] += t[k, 1]
+                work[q, 2] += t[k, 2]
+                work[q, 3] = max(work[q, 3], t[k, 3])
+            for k in range(cntw[i]):
+                j = nbrw[i, k]
+                rx = xi - xw[j]
+                ryy = yi - yw[j]
+                r2 = rx * rx + ryy * ryy
+                inside = r2 < supp2
+                w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2, inside)
+                mj = rhow[j] * vol_w  # a wall particle's mass
+                dr += continuity_ij(rhoi, vol_w, ui, vi, gx, gy)  # the wall is at rest
+                dr += diffusion_ij(rhoi, mj, k_hydro * ryy, vol_w, w, delta_wall, h, c0)
+                uij = ui - uw[j]
+                vij = vi - vw[j]
+                mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
+                vmax = fmax(vmax, abs(mu) if inside else 0.0)
+                mpij = artificial_viscosity_ij(min(mu, 0.0), mj, inv_rhoi, vol_w, c0, alpha, beta)
+                fx, fy = momentum_ij(vol_w * pw[j] / rhow[j], mj, pri, mpij, gx, gy)
+                ax += fx
+                ay += fy
+            q = base + i
+            work[q, 0] += dr
+            work[q, 1] += ax
+            work[q, 2] += ay
+            work[q, 3] = max(work[q, 3], vmax)
+    a2max = 0.0
+    vmax_all = 0.0
     for i in prange(n):
-        inv_rho[i] = 1.0 / rho[i]
-        vol[i] = m[i] * inv_rho[i]
-        prho2[i] = p[i] * inv_rho[i] * inv_rho[i]
-        mprho2[i] = m[i] * prho2[i]
-    for k in prange(nw):
-        mw[k] = rhow[k] * vol_w
-        mprho2w[k] = vol_w * pw[k] / rhow[k]
-    for i in prange(n):
-        xi = x[i]
-        yi = y[i]
-        ui = u[i]
-        vi = v[i]
-        rhoi = rho[i]
-        inv_rhoi = inv_rho[i]
-        pri = prho2[i]
+        dr = 0.0
         ax = 0.0
         ay = 0.0
-        dr = 0.0
         vmax = 0.0
-        # branch-free (SIMD) loops: a candidate outside the support gets w = 0, so every term of
-        # the pair is exactly 0 and |mu| is masked out of the max
-        for k in range(cnt[i]):
-            j = nbr[i, k]
-            rx = xi - x[j]
-            ryy = yi - y[j]
-            r2 = rx * rx + ryy * ryy
-            inside = r2 < supp2
-            w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2, inside)
-            volj = vol[j]
-            mj = m[j]
-            uij = ui - u[j]
-            vij = vi - v[j]
-            dr += continuity_ij(rhoi, volj, uij, vij, gx, gy)
-            dr += diffusion_ij(rhoi, mj, k_hydro * ryy, volj, w, delta, h, c0)
-            mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
-            vmax = fmax(vmax, abs(mu) if inside else 0.0)
-            mpij = artificial_viscosity_ij(min(mu, 0.0), mj, inv_rhoi, volj, c0, alpha, beta)
-            fx, fy = momentum_ij(mprho2[j], mj, pri, mpij, gx, gy)
-            ax += fx
-            ay += fy
-        for k in range(cntw[i]):
-            j = nbrw[i, k]
-            rx = xi - xw[j]
-            ryy = yi - yw[j]
-            r2 = rx * rx + ryy * ryy
-            inside = r2 < supp2
-            w, gx, gy = w_and_grad(rx, ryy, r2, wnorm, inv_h2, inside)
-            mj = mw[j]
-            dr += continuity_ij(rhoi, vol_w, ui, vi, gx, gy)  # the wall is at rest
-            dr += diffusion_ij(rhoi, mj, k_hydro * ryy, vol_w, w, delta_wall, h, c0)
-            uij = ui - uw[j]
-            vij = vi - vw[j]
-            mu = h * (uij * rx + vij * ryy) / (r2 + eta2)
-            vmax = fmax(vmax, abs(mu) if inside else 0.0)
-            mpij = artificial_viscosity_ij(min(mu, 0.0), mj, inv_rhoi, vol_w, c0, alpha, beta)
-            fx, fy = momentum_ij(mprho2w[j], mj, pri, mpij, gx, gy)
-            ax += fx
-            ay += fy
+        for b in range(nb):
+            q = slot(i, b, blk, off)
+            if q >= 0:
+                dr += work[q, 0]
+                ax += work[q, 1]
+                ay += work[q, 2]
+                vmax = max(vmax, work[q, 3])
+        ay -= g
         acc_x[i] = ax
-        acc_y[i] = ay - g
+        acc_y[i] = ay
         drho[i] = dr
         visc_rate[i] = vmax
+        a2max = max(a2max, ax * ax + ay * ay)
+        vmax_all = max(vmax_all, vmax)
+    return a2max, vmax_all
+
+
+@njit(**JIT)
+def terms_i(rho_i, m_i, rho0, c0, gamma, k):
+    """Per-particle values of the pair kernels: p [Pa] by eq. (4) (``k``: :func:`solver.sph.eos.integer_gamma`),
+    1/rho [m3 kg-1], m/rho [m2], p/rho^2 [m5 kg-1 s-2]."""
+    p = tait_fast(rho_i, rho0, c0, gamma, k)
+    inv_rho = 1.0 / rho_i
+    return p, inv_rho, m_i * inv_rho, p * inv_rho * inv_rho
+
+
+@njit(**JIT_PARALLEL)
+def fluid_terms(rho, m, rho0, c0, gamma, p, inv_rho, vol, prho2):
+    """Fill p, inv_rho, vol, prho2 of every fluid particle (:func:`terms_i`); return max rho [kg m-3]
+    (the Verlet step fills them itself, :func:`solver.sph.integrator.verlet_step`)."""
+    k = integer_gamma(gamma)
+    rmax = 0.0
+    for i in prange(rho.shape[0]):
+        p[i], inv_rho[i], vol[i], prho2[i] = terms_i(rho[i], m[i], rho0, c0, gamma, k)
+        rmax = max(rmax, rho[i])
+    return rmax

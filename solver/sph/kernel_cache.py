@@ -34,12 +34,12 @@ CHILD_T_END = 1e-3
 def kernels():
     """The jitted kernels that the time loop calls from Python (their callees are compiled into
     them)."""
-    from . import boundary, eos, equations, gauges, integrator, neighbours, overtopping, sensors, wallforce
+    from . import boundary, equations, gauges, integrator, neighbours, overtopping, pairs, sensors, wallforce
     return (neighbours.sort_by_cell, neighbours.build_fluid_lists, neighbours.build_wall_lists,
-            neighbours.max_displacement2, eos.pressure_field, boundary.wall_state,
+            neighbours.max_displacement2, equations.fluid_terms, boundary.wall_state,
             integrator.shepard_density, sensors.sensor_readings, equations.fluid_rates,
             integrator.time_step, integrator.verlet_step, wallforce.wall_pair_force,
-            gauges.gauge_readings, overtopping.wall_check)
+            gauges.gauge_readings, overtopping.wall_check, pairs.pair_blocks)
 
 
 def _cached_here(dispatcher) -> bool | None:

@@ -5,8 +5,9 @@ cells (cx-reach .. cx+reach) of one grid row are one contiguous index range: a p
 candidates are 2 reach + 1 ranges per particle set. reach = 1 (cells of the list radius)
 measured faster than reach = 2 (fewer ranges outweigh 30 % more candidates).
 
-Verlet lists (Verlet 1967): every fluid particle i keeps its fluid and wall neighbours within
-3h + skin, every wall particle its fluid neighbours; the kernels still test r < 3h with the
+Verlet lists (Verlet 1967): every fluid particle i keeps its fluid neighbours j > i (a half
+list: each pair once, :mod:`solver.sph.pairs`) and its wall neighbours within 3h + skin, every
+wall particle its fluid neighbours; the kernels still test r < 3h with the
 current positions. The lists stay complete while no particle has moved more than skin/2 since
 they were built (a pair now closer than 3h was closer than 3h + skin then), so they are rebuilt
 (fluid re-sorted by cell for memory locality, arrays permuted, lists refilled) only when the
@@ -18,6 +19,7 @@ is counted in full and reported, and :class:`VerletLists` grows the width and re
 import numpy as np
 
 from ._numba import JIT, JIT_PARALLEL, njit, prange
+from .pairs import PairBlocks
 
 #: Verlet-list skin in units of h (lists of radius 3h + SKIN_FACTOR h, rebuilt when a particle
 #: has moved SKIN_FACTOR h / 2); see benchmarks/micro_rates.py for the measurement behind it
@@ -103,9 +105,9 @@ def pairs_within(x, y, cell_start, x0, y0, inv_cell, ncx, ncy, reach, radius):
 
 
 @njit(**JIT)
-def _scan_cells(xi, yi, xs, ys, cell_start, cx, cy, ncx, ncy, reach, r2max, skip, row, width):
-    """Write to row[:k] the indices j (sorted points, cell order) with |x_i - x_j|^2 < r2max,
-    j != skip, and return k; ``row`` has width + 1 slots, entries past ``width`` are counted only."""
+def _scan_cells(xi, yi, xs, ys, cell_start, cx, cy, ncx, ncy, reach, r2max, row, width):
+    """Write to row[:k] the indices j (sorted points, cell order) with |x_i - x_j|^2 < r2max and
+    return k; ``row`` has width + 1 slots, entries past ``width`` are counted only."""
     k = 0
     for ry in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
         j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
@@ -115,7 +117,27 @@ def _scan_cells(xi, yi, xs, ys, cell_start, cx, cy, ncx, ncy, reach, r2max, skip
             # branch-free (the test is ~50 % unpredictable): always store, advance on a hit;
             # row[width] is a scratch slot, overwritten past the width while k keeps counting
             row[min(k, width)] = j
-            k += (dx * dx + dy * dy < r2max) & (j != skip)
+            k += dx * dx + dy * dy < r2max
+    return k
+
+
+@njit(**JIT)
+def _scan_forward(i, xi, yi, xs, ys, cell_start, cx, cy, ncx, ncy, reach, r2max, row, width):
+    """As :func:`_scan_cells` for the fluid's own set, each pair once: only j > i (cell order).
+
+    With points sorted by cell, the j > i among the candidates are those after i in its own row
+    of cells (cx - reach .. cx + reach, cy) and every candidate of the rows above; the rows below
+    hold only j < i (their pairs are in the lists of those j)."""
+    k = 0
+    for ry in range(cy, min(cy + reach + 1, ncy)):
+        j0, j1 = row_range(cell_start, cx, ry, ncx, reach)
+        if ry == cy:
+            j0 = i + 1
+        for j in range(j0, j1):
+            dx = xi - xs[j]
+            dy = yi - ys[j]
+            row[min(k, width)] = j
+            k += dx * dx + dy * dy < r2max
     return k
 
 
@@ -123,17 +145,16 @@ def _scan_cells(xi, yi, xs, ys, cell_start, cx, cy, ncx, ncy, reach, r2max, skip
 def build_fluid_lists(x, y, cell_start, xw, yw, cell_start_w, x0, y0, inv_cell, ncx, ncy, reach,
                       radius, nbr, cnt, nbrw, cntw):
     """Verlet lists of the fluid particles (sorted by cell, as the wall particles): nbr[i, :cnt[i]]
-    are the fluid j != i, nbrw[i, :cntw[i]] the wall j, with |x_i - x_j| < radius [m], in cell
-    order. Writes row i only. Returns the largest count of either set (> width: overflow, the
-    rows were truncated and must be rebuilt wider)."""
+    are the fluid j > i (each fluid pair once: a half list), nbrw[i, :cntw[i]] every wall j, with
+    |x_i - x_j| < radius [m], in increasing index order. Writes row i only. Returns the largest
+    count of either set (> width: overflow, the rows were truncated and must be rebuilt wider)."""
     r2max = radius * radius
     wf = nbr.shape[1] - 1
     ww = nbrw.shape[1] - 1
     for i in prange(x.shape[0]):
         cx, cy = cell_of(x[i], y[i], x0, y0, inv_cell, ncx, ncy)
-        cnt[i] = _scan_cells(x[i], y[i], x, y, cell_start, cx, cy, ncx, ncy, reach, r2max, i, nbr[i], wf)
-        cntw[i] = _scan_cells(x[i], y[i], xw, yw, cell_start_w, cx, cy, ncx, ncy, reach, r2max, -1,
-                              nbrw[i], ww)
+        cnt[i] = _scan_forward(i, x[i], y[i], x, y, cell_start, cx, cy, ncx, ncy, reach, r2max, nbr[i], wf)
+        cntw[i] = _scan_cells(x[i], y[i], xw, yw, cell_start_w, cx, cy, ncx, ncy, reach, r2max, nbrw[i], ww)
     return max(cnt.max(), cntw.max()) if x.shape[0] else 0
 
 
@@ -145,7 +166,7 @@ def build_wall_lists(xw, yw, x, y, cell_start, x0, y0, inv_cell, ncx, ncy, reach
     wf = nbr.shape[1] - 1
     for k in prange(xw.shape[0]):
         cx, cy = cell_of(xw[k], yw[k], x0, y0, inv_cell, ncx, ncy)
-        cnt[k] = _scan_cells(xw[k], yw[k], x, y, cell_start, cx, cy, ncx, ncy, reach, r2max, -1, nbr[k], wf)
+        cnt[k] = _scan_cells(xw[k], yw[k], x, y, cell_start, cx, cy, ncx, ncy, reach, r2max, nbr[k], wf)
     return cnt.max() if xw.shape[0] else 0
 
 
@@ -190,6 +211,7 @@ class VerletLists:
         self.n_builds = 0
         self.x_ref = self.y_ref = None
         self.nbr = self.cnt = self.nbrw = self.cntw = self.wnbr = self.wcnt = None
+        self.blocks = PairBlocks()
 
     def _alloc(self, n, nw):
         w = self.width + 1  # + the scratch slot of _scan_cells
@@ -212,6 +234,7 @@ class VerletLists:
                 break
             self.width = int(1.25 * top) + 1  # overflow: grow and rebuild (never truncate)
             self._alloc(n, nw)
+        self.blocks.update(self.nbr, self.cnt, self.cntw)
         self.x_ref, self.y_ref = x.copy(), y.copy()
         self.n_builds += 1
 
@@ -220,16 +243,26 @@ class VerletLists:
         self.x_ref = self.y_ref = None
         self.n_builds = 0
 
-    def stale(self, x, y):
-        """True when some particle moved more than skin/2 since the last build (or NaN, or none)."""
+    def stale(self, x, y, d2=None):
+        """True when some particle moved more than skin/2 since the last build (or NaN, or none).
+
+        ``d2``: the largest squared displacement [m2] since the build where the caller knows it
+        (:func:`solver.sph.integrator.verlet_step` returns it), else it is computed here."""
         if self.x_ref is None or self.x_ref.shape[0] != x.shape[0]:
             return True
-        return not max_displacement2(x, y, self.x_ref, self.y_ref) <= (0.5 * self.skin) ** 2
+        if d2 is None:
+            d2 = max_displacement2(x, y, self.x_ref, self.y_ref)
+        return not d2 <= (0.5 * self.skin) ** 2
 
     @property
     def fluid_args(self):
-        """(nbr, cnt, nbrw, cntw) as passed to the fluid kernels."""
+        """(nbr, cnt, nbrw, cntw) as passed to the fluid kernels (nbr: the half lists)."""
         return self.nbr, self.cnt, self.nbrw, self.cntw
+
+    @property
+    def pair_args(self):
+        """(blk, off, work, tmp): the accumulation blocks of the half lists (:mod:`solver.sph.pairs`)."""
+        return self.blocks.args
 
 
 class Grid:

@@ -16,12 +16,11 @@ import sys
 import time
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 import xarray as xr
 
 from ..config import Case
-from . import boundary, eos, equations, geometry, integrator, overtopping, sensors, wallforce
+from . import boundary, equations, geometry, integrator, overtopping, sensors, wallforce
 from .gauges import Gauges
 from .kernel import SUPPORT
 from .kernel_cache import ensure_cached
@@ -129,7 +128,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     u, v = np.zeros(n), np.zeros(n)
     u_old, v_old, rho_old = u.copy(), v.copy(), rho.copy()
     ids = np.arange(n)  # particle identity (arrays are re-sorted by cell at every list rebuild)
-    p = np.empty(n)
+    p, inv_rho, vol, prho2 = (np.empty(n) for _ in range(4))  # eq. (4) and the pair kernels' values
     acc_x, acc_y, drho, visc = (np.empty(n) for _ in range(4))
     fx_buf = np.empty(n)
 
@@ -152,8 +151,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     pen_max, pen_at = 0.0, (math.nan,) * 3  # deepest fluid centre in a wall [m], its x, y [m], T
 
     def set_walls():
-        boundary.wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
-                            gam, uw, vw, rhow, pw)
+        return boundary.wall_state(xw, yw, txw, tyw, x, y, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
+                                   gam, uw, vw, rhow, pw)
 
     def sample(t):
         # sensors, eq. (7), over the cell sort of the last list rebuild: since then no particle
@@ -193,28 +192,31 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     lists.stale(xo, yo)
     overtopping.wall_check(xo, yo, parts.x_wall, wall_top, depth, np.empty(n, np.bool_))
     lists.reset()  # the timed loop builds its own lists
-    eos.pressure_field(rho, rho0, c0, gam, p)
+    equations.fluid_terms(rho, m, rho0, c0, gam, p, inv_rho, vol, prho2)
     boundary.wall_state(xw, yw, txw, tyw, xo, yo, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
                         gam, uw, vw, rhow, pw)
     integrator.shepard_density(xo, yo, rho, *lists.fluid_args[:2], xw, yw, rhow, *lists.fluid_args[2:],
-                               m, vol_w, h, np.empty(n))
+                               m, vol_w, h, *lists.pair_args, np.empty(n))
     sensors.sensor_readings(xs_pt, y_pt, x, y, p, order, cs, *ga, h, p_pt, n_pt)
     gauges.read(x, y, u, p, rho, m, order, cs, ga, h)
-    equations.fluid_rates(xo, yo, u, v, rho, p, *lists.fluid_args[:2], xw, yw, uw, vw, rhow, pw,
-                          *lists.fluid_args[2:], m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g,
-                          delta_w, k_hydro, acc_x, acc_y, drho, visc)
-    integrator.time_step(acc_x, acc_y, visc, rho, rhow, h, c0, rho0, gam, nu.cfl)
-    integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, 1e-9, True,
-                           *(np.empty(n) for _ in range(5)))
+    a2max, vmax = equations.fluid_rates(xo, yo, u, v, rho, inv_rho, vol, prho2, *lists.fluid_args[:2], xw, yw, uw,
+                                        vw, rhow, pw, *lists.fluid_args[2:], m, vol_w, h, c0, ph.alpha, ph.beta,
+                                        ph.delta, g, delta_w, k_hydro, *lists.pair_args, acc_x, acc_y, drho, visc)
+    integrator.time_step(a2max, vmax, rho0, h, c0, rho0, gam, nu.cfl)
+    integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, 1e-9, True, m, rho0, c0,
+                           gam, xo, yo, *(np.empty(n) for _ in range(9)))
 
+    # the next state's arrays: swapped with the current ones after each step (no allocation)
+    nxt = [np.empty(n) for _ in range(5)]
     t, step = 0.0, 0
+    d2 = np.inf  # the largest squared displacement since the last list build [m2]
     dts = []
     vmax2 = 0.0
     wall0 = time.perf_counter()
     if report is not None:
         report.start()
     while True:
-        if lists.stale(x, y):
+        if lists.stale(x, y, d2):
             gone = np.empty(n, np.bool_)
             n_gone, n_through, pen, k = overtopping.wall_check(x, y, parts.x_wall, wall_top, depth, gone)
             if pen > pen_max:
@@ -228,7 +230,8 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
                 x, y, u, v, rho, ids, m = x[keep], y[keep], u[keep], v[keep], rho[keep], ids[keep], m[keep]
                 u_old, v_old, rho_old = u_old[keep], v_old[keep], rho_old[keep]
                 n = x.size
-                p, acc_x, acc_y, drho, visc, fx_buf = (np.empty(n) for _ in range(6))
+                p, inv_rho, vol, prho2, acc_x, acc_y, drho, visc, fx_buf = (np.empty(n) for _ in range(9))
+                nxt = [np.empty(n) for _ in range(5)]
                 ident = np.arange(n)
             order, cs, outside = grid.sort(x, y)
             if outside or n_through:
@@ -236,36 +239,38 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             x, y, u, v, rho, ids, m = x[order], y[order], u[order], v[order], rho[order], ids[order], m[order]
             u_old, v_old, rho_old = u_old[order], v_old[order], rho_old[order]
             lists.build(x, y, cs)
+            rho_max = equations.fluid_terms(rho, m, rho0, c0, gam, p, inv_rho, vol, prho2)
         nbr, cnt, nbrw, cntw = lists.fluid_args
-        eos.pressure_field(rho, rho0, c0, gam, p)
-        set_walls()
+        rhow_max = set_walls()
         reinit = bool(nu.reinit_every) and step > 0 and step % nu.reinit_every == 0
         if reinit:
             # eq. (6) filters rho^n only; the step that follows is an Euler step (it does not use
             # rho^{n-1}), so both leapfrog chains restart from the filtered field
             rho_new = np.empty(n)
-            integrator.shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, rho_new)
+            integrator.shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, *lists.pair_args,
+                                       rho_new)
             rho, rho_old = rho_new, rho_new.copy()
-            eos.pressure_field(rho, rho0, c0, gam, p)
-            set_walls()
+            rho_max = equations.fluid_terms(rho, m, rho0, c0, gam, p, inv_rho, vol, prho2)
+            rhow_max = set_walls()
         done = t >= t_stop - 1e-12
         if step % so.sample_every == 0 or done:
             sample(t)
             vmax2 = max(vmax2, float(np.max(u * u + v * v)))
         if done:
             break
-        with numba.parallel_chunksize(equations.PAIR_CHUNK):
-            equations.fluid_rates(x, y, u, v, rho, p, nbr, cnt, xw, yw, uw, vw, rhow, pw, nbrw, cntw,
-                                  m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, delta_w, k_hydro,
-                                  acc_x, acc_y, drho, visc)
-        dt = min(integrator.time_step(acc_x, acc_y, visc, rho, rhow, h, c0, rho0, gam, nu.cfl), t_stop - t)
+        a2max, vmax = equations.fluid_rates(x, y, u, v, rho, inv_rho, vol, prho2, nbr, cnt, xw, yw, uw, vw, rhow, pw,
+                                            nbrw, cntw, m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, delta_w,
+                                            k_hydro, *lists.pair_args, acc_x, acc_y, drho, visc)
+        dt = min(integrator.time_step(a2max, vmax, max(rho_max, rhow_max), h, c0, rho0, gam, nu.cfl), t_stop - t)
         if not dt > 0.0:
             raise SimulationError(f"time step collapsed (dt = {dt:g} s) at T = {t / tscale:.4f}")
-        x_new, y_new, u_new, v_new, rho_new = (np.empty(n) for _ in range(5))
-        integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, dt,
-                               reinit or step % nu.euler_every == 0, x_new, y_new, u_new, v_new, rho_new)
+        d2, rho_max = integrator.verlet_step(x, y, u, v, rho, u_old, v_old, rho_old, acc_x, acc_y, drho, dt,
+                                             reinit or step % nu.euler_every == 0, m, rho0, c0, gam,
+                                             lists.x_ref, lists.y_ref, *nxt, p, inv_rho, vol, prho2)
+        free = [x, y, u_old, v_old, rho_old]
         u_old, v_old, rho_old = u, v, rho
-        x, y, u, v, rho = x_new, y_new, u_new, v_new, rho_new
+        x, y, u, v, rho = nxt
+        nxt = free
         t += dt
         step += 1
         dts.append(dt)
