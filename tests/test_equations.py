@@ -135,7 +135,7 @@ def test_shepard_matches_reference(state):
     s = state
     out = np.empty(s["x"].size)
     nbr, cnt, nbrw, cntw = s["lists"].fluid_args
-    integrator.shepard_density(s["x"], s["y"], s["rho"], nbr, cnt, s["xw"], s["yw"], s["rhow"], nbrw, cntw,
+    integrator.shepard_density(s["x"], s["y"], s["vol"], nbr, cnt, s["xw"], s["yw"], s["rhow"], nbrw, cntw,
                                s["m"], s["P"].vol_w, s["P"].h, *s["lists"].pair_args, out)
     np.testing.assert_allclose(out, ref.shepard(s["x"], s["y"], s["rho"], s["m"], s["xw"], s["yw"],
                                                 s["rhow"], s["P"].vol_w, s["P"].h), rtol=1e-12)

@@ -100,3 +100,35 @@ def within_radius(nbr, cnt, xa, ya, xb, yb, radius):
     d2[np.tril_indices_from(d2)] = np.inf
     bi, bj = np.nonzero(d2 < radius**2)
     return {(int(i), int(j)) for i, j in pairs} == {(int(i), int(j)) for i, j in zip(bi, bj)}
+
+
+@pytest.mark.parametrize("nblocks", [1, 5, 16])
+def test_pair_blocks_cover_every_scatter_target_and_balance_the_work(nblocks):
+    """The accumulation blocks of the half lists (solver.sph.pairs): every j that a block's
+    particles scatter to has a work entry in that block; a particle of block c is covered only by
+    blocks first[c] ... c; the blocks split the list entries evenly (within one particle's row)."""
+    from solver.sph.pairs import PARTICLE_COST, PairBlocks, slot
+
+    rng = np.random.default_rng(4)
+    h = 0.01
+    n = 3000
+    x, y = rng.uniform(0, 1.0, n), rng.uniform(0, 0.6, n)
+    grid = Grid(-0.05, -0.05, 1.05, 0.65, 3 * h + SKIN_FACTOR * h)
+    o, cs, _ = grid.sort(x, y)
+    empty = np.zeros(0)
+    lists = VerletLists(grid, 3 * h, SKIN_FACTOR * h, 0.01, empty, empty, np.zeros(grid.ncx * grid.ncy + 1, np.int64))
+    lists.build(x[o], y[o], cs)
+    pb = PairBlocks(nblocks)
+    pb.update(lists.nbr, lists.cnt, lists.cntw)
+    blk, off, first = pb.blk, pb.off, pb.first
+    assert blk[0] == 0 and blk[-1] == n and np.all(np.diff(blk) >= 0)
+    for c in range(nblocks):
+        for i in range(blk[c], blk[c + 1]):
+            assert slot(i, c, blk, off) >= 0
+            assert all(slot(int(j), c, blk, off) >= 0 for j in lists.nbr[i, :lists.cnt[i]])
+            covering = [b for b in range(nblocks) if slot(i, b, blk, off) >= 0]
+            assert min(covering) >= first[c] and max(covering) == c
+    cost = lists.cnt + lists.cntw + PARTICLE_COST
+    per_block = np.array([cost[blk[c]:blk[c + 1]].sum() for c in range(nblocks)])
+    assert np.all(np.abs(per_block - cost.sum() / nblocks) <= cost.max())
+    assert pb.work.shape[0] >= off[-1]

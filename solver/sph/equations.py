@@ -14,6 +14,8 @@ Units: positions m, velocities m s-1, densities kg m-3, pressures Pa, masses kg 
 
 import math
 
+import numpy as np
+
 from ._numba import JIT, JIT_PAIRS, JIT_PARALLEL, fmax, njit, prange
 from .eos import integer_gamma, tait_fast
 from .kernel import SUPPORT, w_and_grad
@@ -82,7 +84,7 @@ def viscosity_pi_ij(mu_ij, inv_rho_i, inv_rho_j, c0, alpha, beta):
 def fluid_rates(x, y, u, v, rho, inv_rho, vol, prho2, nbr, cnt,
                 xw, yw, uw, vw, rhow, pw, nbrw, cntw,
                 m, vol_w, h, c0, alpha, beta, delta, g, delta_wall, k_hydro,
-                blk, off, work, tmp, acc_x, acc_y, drho, visc_rate):
+                blk, off, first, work, tmp, acc_x, acc_y, drho, visc_rate):
     """Fill the rates of every fluid particle i (eqs. 2, 3, 5) from fluid and wall neighbours.
 
     Diffusion eq. (5): coefficient ``delta`` for fluid pairs and ``delta_wall`` for fluid-wall
@@ -98,7 +100,7 @@ def fluid_rates(x, y, u, v, rho, inv_rho, vol, prho2, nbr, cnt,
     each fluid pair is computed once and its terms go to i and j: the momentum terms are
     antisymmetric, -m_j F nabla_i W to i and +m_i F nabla_i W to j with F = p_i/rho_i^2 +
     p_j/rho_j^2 + Pi_ij) and nbrw[i, :cntw[i]] (wall) of :mod:`solver.sph.neighbours`; only pairs
-    with r < 3h enter. ``blk, off, work, tmp`` are the accumulation blocks of
+    with r < 3h enter. ``blk, off, first, work, tmp`` are the accumulation blocks of
     :class:`solver.sph.pairs.PairBlocks` (fixed-order sums, independent of the thread count);
     inv_rho = 1/rho [m3 kg-1], vol = m/rho [m2] and prho2 = p/rho^2 [m5 kg-1 s-2] come from
     :func:`fluid_terms`. Returns (max_i |acc_i|^2 [m2 s-4], max_i visc_rate_i [m s-1]) for the
@@ -108,7 +110,6 @@ def fluid_rates(x, y, u, v, rho, inv_rho, vol, prho2, nbr, cnt,
     inv_h2 = 1.0 / (h * h)
     wnorm = 1.0 / (math.pi * h * h)
     eta2 = ETA2_FACTOR * h * h
-    n = x.shape[0]
     nb = blk.shape[0] - 1
     for b in prange(nb):
         base = off[b] - blk[b]
@@ -190,27 +191,32 @@ def fluid_rates(x, y, u, v, rho, inv_rho, vol, prho2, nbr, cnt,
             work[q, 1] += ax
             work[q, 2] += ay
             work[q, 3] = max(work[q, 3], vmax)
+    bmax = np.zeros((nb, 2))  # per block: max |a|^2, max visc_rate
+    for c in prange(nb):
+        for i in range(blk[c], blk[c + 1]):
+            dr = 0.0
+            ax = 0.0
+            ay = 0.0
+            vmax = 0.0
+            for b in range(first[c], c + 1):
+                q = slot(i, b, blk, off)
+                if q >= 0:
+                    dr += work[q, 0]
+                    ax += work[q, 1]
+                    ay += work[q, 2]
+                    vmax = max(vmax, work[q, 3])
+            ay -= g
+            acc_x[i] = ax
+            acc_y[i] = ay
+            drho[i] = dr
+            visc_rate[i] = vmax
+            bmax[c, 0] = max(bmax[c, 0], ax * ax + ay * ay)
+            bmax[c, 1] = max(bmax[c, 1], vmax)
     a2max = 0.0
     vmax_all = 0.0
-    for i in prange(n):
-        dr = 0.0
-        ax = 0.0
-        ay = 0.0
-        vmax = 0.0
-        for b in range(nb):
-            q = slot(i, b, blk, off)
-            if q >= 0:
-                dr += work[q, 0]
-                ax += work[q, 1]
-                ay += work[q, 2]
-                vmax = max(vmax, work[q, 3])
-        ay -= g
-        acc_x[i] = ax
-        acc_y[i] = ay
-        drho[i] = dr
-        visc_rate[i] = vmax
-        a2max = max(a2max, ax * ax + ay * ay)
-        vmax_all = max(vmax_all, vmax)
+    for c in range(nb):
+        a2max = max(a2max, bmax[c, 0])
+        vmax_all = max(vmax_all, bmax[c, 1])
     return a2max, vmax_all
 
 

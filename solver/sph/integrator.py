@@ -72,22 +72,20 @@ def time_step(a2max, visc_max, rho_max, h, c0, rho0, gamma, cfl):
 
 
 @njit(**JIT_PAIRS)
-def shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, blk, off, work, tmp, rho_out):
-    """Density re-initialisation, eq. (6): rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij [kg m-3].
+def shepard_density(x, y, vol, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, blk, off, first, work, tmp,
+                    rho_out):
+    """Density re-initialisation, eq. (6): rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij [kg m-3],
+    with vol = m/rho [m2] of the current densities (:func:`solver.sph.equations.fluid_terms`).
 
     The sums run over fluid (masses m[j]) and wall neighbours (mass rhow[j] vol_w, volume vol_w)
     within 3h, the self term included (W_ii = 1 in the units where the W normalisation cancels);
     candidates are the half lists nbr[i, :cnt[i]] (each fluid pair once, W_ij = W_ji added to both)
     and the wall lists nbrw[i, :cntw[i]] (:mod:`solver.sph.neighbours`), accumulated in the blocks
-    ``blk, off, work, tmp`` of :class:`solver.sph.pairs.PairBlocks` (fixed-order sums).
+    ``blk, off, first, work, tmp`` of :class:`solver.sph.pairs.PairBlocks` (fixed-order sums).
     """
     supp2 = (SUPPORT * h) ** 2
     inv_h2 = 1.0 / (h * h)
-    n = x.shape[0]
     nb = blk.shape[0] - 1
-    vol = np.empty(n)
-    for i in prange(n):
-        vol[i] = m[i] / rho[i]
     for b in prange(nb):
         base = off[b] - blk[b]
         for q in range(off[b], off[b + 1]):
@@ -124,12 +122,13 @@ def shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, 
                 den += vol_w * w
             work[base + i, 0] += num
             work[base + i, 1] += den
-    for i in prange(n):
-        num = 0.0
-        den = 0.0
-        for b in range(nb):
-            q = slot(i, b, blk, off)
-            if q >= 0:
-                num += work[q, 0]
-                den += work[q, 1]
-        rho_out[i] = num / den
+    for c in prange(nb):
+        for i in range(blk[c], blk[c + 1]):
+            num = 0.0
+            den = 0.0
+            for b in range(first[c], c + 1):
+                q = slot(i, b, blk, off)
+                if q >= 0:
+                    num += work[q, 0]
+                    den += work[q, 1]
+            rho_out[i] = num / den

@@ -20,16 +20,23 @@ from ._numba import JIT, njit
 #: blocks of the pair kernels (fixed, so that the sums do not depend on the thread count; 16
 #: balances up to 16 threads; each costs about one row of cells of extra work entries)
 PAIR_BLOCKS = 16
+#: scheduling chunk of the block loops (``numba.parallel_chunksize``, set by the caller: set in
+#: jitted code it would stop the caching): blocks are handed out one at a time, so a thread that
+#: the machine deschedules (a busy laptop) holds up the step by one block, not by half of it;
+#: which thread runs a block does not change its sums
+BLOCK_CHUNK = 1
 #: fixed cost of a particle in list entries (its own terms, the reduction), for the block split
 PARTICLE_COST = 4
 
 
 @njit(**JIT)
-def pair_blocks(nbr, cnt, cntw, blk, off):
-    """Fill the block starts ``blk`` (length B + 1) and work offsets ``off`` (length B + 1) for
-    the half lists nbr[i, :cnt[i]] (increasing j) and wall counts cntw; return off[B], the work
+def pair_blocks(nbr, cnt, cntw, blk, off, first):
+    """Fill the block starts ``blk`` (length B + 1), work offsets ``off`` (length B + 1) and
+    ``first`` (length B: the first block whose work entries reach block b's particles) for the
+    half lists nbr[i, :cnt[i]] (increasing j) and wall counts cntw; return off[B], the work
     length. Block b holds particles blk[b] .. blk[b+1] - 1 and writes work entries off[b] ..
-    off[b+1] - 1, which stand for particles blk[b] ... blk[b] + off[b+1] - off[b] - 1."""
+    off[b+1] - 1, which stand for particles blk[b] ... blk[b] + off[b+1] - off[b] - 1; a particle
+    of block b is covered by blocks first[b] ... b only."""
     n = cnt.shape[0]
     nb = blk.shape[0] - 1
     total = 0
@@ -53,13 +60,20 @@ def pair_blocks(nbr, cnt, cntw, blk, off):
             if cnt[i] > 0 and nbr[i, cnt[i] - 1] + 1 > hi:
                 hi = nbr[i, cnt[i] - 1] + 1
         off[b + 1] = off[b] + hi - blk[b]
+    for b in range(nb):
+        first[b] = b
+        for c in range(b):
+            if blk[c] + off[c + 1] - off[c] > blk[b]:
+                first[b] = c
+                break
     return off[nb]
 
 
 @njit(**JIT)
 def slot(i, b, blk, off):
     """Work entry of particle i in block b, or -1 where block b does not cover i. A kernel sums
-    the entries of i over b = 0 .. B - 1 in this order (the fixed-order reduction)."""
+    the entries of a particle of block c over b = first[c] ... c in this order (the fixed-order
+    reduction)."""
     lo = blk[b]
     if lo <= i < lo + off[b + 1] - off[b]:
         return off[b] + i - lo
@@ -72,12 +86,13 @@ class PairBlocks:
     def __init__(self, nblocks=PAIR_BLOCKS):
         self.blk = np.zeros(nblocks + 1, np.int64)
         self.off = np.zeros(nblocks + 1, np.int64)
+        self.first = np.zeros(nblocks, np.int64)
         self.work = np.empty((0, 4))
         self.tmp = np.empty((nblocks, 0, 4))
 
     def update(self, nbr, cnt, cntw):
         """Split for new lists (rows of width ``nbr.shape[1]``); grows the work arrays if needed."""
-        total = pair_blocks(nbr, cnt, cntw, self.blk, self.off)
+        total = pair_blocks(nbr, cnt, cntw, self.blk, self.off, self.first)
         if self.work.shape[0] < total:
             self.work = np.empty((int(1.2 * total) + 16, 4))
         if self.tmp.shape[1] < nbr.shape[1]:
@@ -85,5 +100,5 @@ class PairBlocks:
 
     @property
     def args(self):
-        """(blk, off, work, tmp) as passed to the pair kernels."""
-        return self.blk, self.off, self.work, self.tmp
+        """(blk, off, first, work, tmp) as passed to the pair kernels."""
+        return self.blk, self.off, self.first, self.work, self.tmp

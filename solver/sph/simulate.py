@@ -16,11 +16,12 @@ import sys
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 import xarray as xr
 
 from ..config import Case
-from . import boundary, equations, geometry, integrator, overtopping, sensors, wallforce
+from . import boundary, equations, geometry, integrator, overtopping, pairs, sensors, wallforce
 from .gauges import Gauges
 from .kernel import SUPPORT
 from .kernel_cache import ensure_cached
@@ -195,7 +196,7 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
     equations.fluid_terms(rho, m, rho0, c0, gam, p, inv_rho, vol, prho2)
     boundary.wall_state(xw, yw, txw, tyw, xo, yo, u, v, rho, p, lists.wnbr, lists.wcnt, h, g, rho0, c0,
                         gam, uw, vw, rhow, pw)
-    integrator.shepard_density(xo, yo, rho, *lists.fluid_args[:2], xw, yw, rhow, *lists.fluid_args[2:],
+    integrator.shepard_density(xo, yo, vol, *lists.fluid_args[:2], xw, yw, rhow, *lists.fluid_args[2:],
                                m, vol_w, h, *lists.pair_args, np.empty(n))
     sensors.sensor_readings(xs_pt, y_pt, x, y, p, order, cs, *ga, h, p_pt, n_pt)
     gauges.read(x, y, u, p, rho, m, order, cs, ga, h)
@@ -247,8 +248,9 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             # eq. (6) filters rho^n only; the step that follows is an Euler step (it does not use
             # rho^{n-1}), so both leapfrog chains restart from the filtered field
             rho_new = np.empty(n)
-            integrator.shepard_density(x, y, rho, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, *lists.pair_args,
-                                       rho_new)
+            with numba.parallel_chunksize(pairs.BLOCK_CHUNK):
+                integrator.shepard_density(x, y, vol, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h,
+                                           *lists.pair_args, rho_new)
             rho, rho_old = rho_new, rho_new.copy()
             rho_max = equations.fluid_terms(rho, m, rho0, c0, gam, p, inv_rho, vol, prho2)
             rhow_max = set_walls()
@@ -258,9 +260,10 @@ def simulate(case: Case, progress: bool | Progress = True) -> xr.Dataset:
             vmax2 = max(vmax2, float(np.max(u * u + v * v)))
         if done:
             break
-        a2max, vmax = equations.fluid_rates(x, y, u, v, rho, inv_rho, vol, prho2, nbr, cnt, xw, yw, uw, vw, rhow, pw,
-                                            nbrw, cntw, m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g, delta_w,
-                                            k_hydro, *lists.pair_args, acc_x, acc_y, drho, visc)
+        with numba.parallel_chunksize(pairs.BLOCK_CHUNK):
+            a2max, vmax = equations.fluid_rates(x, y, u, v, rho, inv_rho, vol, prho2, nbr, cnt, xw, yw, uw, vw, rhow,
+                                                pw, nbrw, cntw, m, vol_w, h, c0, ph.alpha, ph.beta, ph.delta, g,
+                                                delta_w, k_hydro, *lists.pair_args, acc_x, acc_y, drho, visc)
         dt = min(integrator.time_step(a2max, vmax, max(rho_max, rhow_max), h, c0, rho0, gam, nu.cfl), t_stop - t)
         if not dt > 0.0:
             raise SimulationError(f"time step collapsed (dt = {dt:g} s) at T = {t / tscale:.4f}")
