@@ -1,4 +1,5 @@
-# dambreak-sph parameter study: simulate -> filter (per tau) -> metrics -> study.nc -> figures.
+# dambreak-sph parameter study: simulate -> filter (per tau) -> metrics [-> refine rounds] -> study.nc
+# -> answer, figures.
 #
 #   snakemake --cores 2                            # default study (config/config.yaml)
 #   snakemake --cores 2 --configfile config/paper.yaml
@@ -33,6 +34,7 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/free.smk"
 include: "workflow/rules/filter.smk"
 include: "workflow/rules/metrics.smk"
+include: "workflow/rules/refine.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/answer.smk"

@@ -17,6 +17,10 @@ sweep:
 figures:
   dpi: 60
 
+answer:
+  refine:
+    rounds: 0             # no refinement here (tests/test_workflow.py runs one on synthetic runs)
+
 # `snakemake --cores 2 validation --configfile .test/config.yaml`: two coarse validation runs to
 # T = 3.5 (the first impact only; own runs: their snapshot_T differs from the study's).
 validation:

@@ -213,6 +213,28 @@ def test_dry_run_default(wf):
     # one free-flow run per (dx, member), shared by every distance (issue 20)
     assert c["simulate_free"] == c["inflow"] == len(cfg["dx"]) * ens["members"]
     assert "results/free/dx~0.02/member~1/inflow.nc" in r.stdout
+    # the refinement checkpoint (answer.refine): round 1 is in the DAG, its runs come after it
+    assert c["refine"] == full["answer"]["refine"]["rounds"] == 1
+    assert "results/refine/round~1.yaml" in r.stdout
+
+
+def test_dry_run_refinement_rounds_are_checkpoints_in_the_dag(wf):
+    """answer.refine.rounds = 2: both rounds are checkpoint jobs (round 2 waits for round 1); the
+    candidate runs are declared (a run id at a candidate distance is a valid target); rounds = 0:
+    no checkpoint."""
+    (wf / "r2.yaml").write_text("answer:\n  refine:\n    rounds: 2\n")
+    r = snakemake(wf, "-n", "--cores", "2", "--configfile", "r2.yaml")
+    assert r.returncode == 0, r.stderr + r.stdout
+    c = _job_counts(r.stdout)
+    assert c["refine"] == 2 and "results/refine/round~2.yaml" in r.stdout
+    assert "checkpoint" in r.stdout
+    r = snakemake(wf, "-n", "--cores", "2", "--configfile", "r2.yaml",
+                  "results/runs/dx~0.01/wall_distance~0.375/member~2/run.nc")
+    assert r.returncode == 0 and _job_counts(r.stdout)["simulate"] == 1, r.stderr + r.stdout
+    (wf / "r0.yaml").write_text("answer:\n  refine:\n    rounds: 0\n")
+    r = snakemake(wf, "-n", "--cores", "2", "--configfile", "r0.yaml")
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert "refine" not in _job_counts(r.stdout)
 
 
 def test_a_config_of_ones_own_that_sets_only_the_sweep_runs(wf):
@@ -291,6 +313,9 @@ BAD_CONFIGS = {
                         ["sweep.tau[0]", "'1e-3' is a string", "1.0e-3"]),
     "too_coarse": ("sweep:\n  dx: [0.05]\n  wall_distance: [1.01]\n  tau: [0.002]\n",
                    ["dx~0.05", "too coarse"]),
+    "bad_refine_rounds": ("answer:\n  refine:\n    rounds: -1\n", ["answer.refine.rounds", "out of range"]),
+    "bad_refine_metric": ("answer:\n  refine:\n    metric: Phi_impact_impulse\n",
+                          ["answer.refine.metric", "'Phi_max'"]),
 }
 
 
@@ -340,19 +365,24 @@ def _check_study(path: Path, n_dx: int, n_L: int, n_tau: int, members: dict | No
         ds.close()
 
 
-def _synthetic_runs(wf: Path, config: str):
-    """Put synthetic run files (+ benchmark, warmup flag) where the simulate jobs would."""
+def _synthetic_runs(wf: Path, config: str, load=None):
+    """Put synthetic run files (+ benchmark, warmup flag) where the simulate jobs would; ``load(L)``:
+    the forces scaled by it, and runs at every refinement candidate too."""
     sys.path.insert(0, str(ROOT / "tests"))
     from synthetic import synthetic_run
 
     cfg = S.check_config(yaml.safe_load((wf / config).read_text()), S.load_schema(wf / SCHEMA_PATH))
     st = S.Study.from_config(cfg)
-    for rid, case in st.runs.items():
+    runs = {**st.runs, **(S.Refinement.from_study(st).runs if load is not None else {})}
+    for rid, case in runs.items():
         d = wf / "results" / "runs" / rid
         d.mkdir(parents=True)
         ds, _ = synthetic_run(dx=case["dx"], wall_distance=case["wall_distance"], t_end=case["t_end"], dt=2e-3)
+        if load is not None:
+            for v in ("Phi", "force", "Phi_pair", "force_pair"):
+                ds[v] = ds[v] * load(case["wall_distance"])
         write_dataset(ds, d / "run.nc")
-        (d / "case.yaml").write_text(yaml.safe_dump(st.nested_case(rid)))
+        (d / "case.yaml").write_text(yaml.safe_dump(S.nested_case(case)))
         (d / "benchmark.tsv").write_text("s\th:m:s\tmax_rss\n1.0\t0:00:01\t100.0\n")
     for fid, free in S.free_flow_runs(st).items():  # the free-flow runs (no gauges here: NaN inflow)
         d = wf / "results" / "free" / fid
@@ -402,6 +432,30 @@ def test_postprocessing_on_synthetic_runs(wf):
     r = snakemake(wf, "-n", "--profile", "profiles/local", "--configfile", ".test/config.yaml")
     assert r.returncode == 0
     assert "Nothing to be done" in r.stdout + r.stderr
+
+
+@pytest.mark.workflow
+def test_refinement_checkpoint_on_synthetic_runs(wf):
+    """answer.refine end to end on synthetic runs whose load Phi(L) = 1 + 3 (L/a) exp(1 - L/a) peaks
+    at a = 0.6 m: round 1 brackets the largest of L = 0.8, 1.01 m by L = 0 and 1.01 and adds the
+    midpoints 0.4 and 0.905 m; study.nc and the answer hold them, the answer's bracket is [0.4, 0.905]."""
+    cfg = yaml.safe_load((wf / ".test/config.yaml").read_text())
+    cfg["answer"] = {"refine": {"rounds": 1, "width": 0.05}}
+    (wf / "refine.yaml").write_text(yaml.safe_dump(cfg))
+    _synthetic_runs(wf, "refine.yaml", load=lambda L: 1.0 + 3.0 * (L / 0.6) * np.exp(1.0 - L / 0.6))
+    r = snakemake(wf, "--cores", "2", "--configfile", "refine.yaml", timeout=600)
+    assert r.returncode == 0, r.stderr[-5000:]
+    assert "rule simulate:" not in r.stderr and "checkpoint refine" in r.stderr
+    rec = yaml.safe_load((wf / "results/refine/round~1.yaml").read_text())
+    assert rec["added"] == [0.4, 0.905] and rec["bracket"] == [0.0, 1.01] and rec["state"] == "refining"
+    with xr.open_dataset(wf / "results/study.nc", engine="netcdf4") as st:
+        assert list(st["wall_distance"].values) == [0.4, 0.8, 0.905, 1.01]
+    with xr.open_dataset(wf / "results/answer.nc", engine="netcdf4") as ans:
+        assert int(ans["refine_rounds_used"]) == 1 and float(ans["refine_L_extreme"]) == 0.8
+        assert (float(ans["refine_bracket_lower"]), float(ans["refine_bracket_upper"])) == (0.4, 0.905)
+        assert ans["refine_stop"].attrs["flag_meanings"].split()[int(ans["refine_stop"])] == "rounds_used"
+        assert list(ans["refine_round"].values) == [1, 0, 1, 0]
+    assert "bracket [0.4 m, 0.905 m" in (wf / "results/answer.md").read_text()
 
 
 def _copy_package(dest: Path) -> dict[str, str]:

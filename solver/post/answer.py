@@ -19,7 +19,8 @@ and impulses of both forces, the first force peak, the corner pressure and ``Phi
 
 Over the ``tau`` dimension (every swept tau), the headline numbers: for every force metric the
 distance of its extreme and its interval (the distances whose band reaches the extreme's lower band
-end), whether it is bracketed, the peak at the extreme with its band; for each phase peak and the
+end), its bracket (the simulated distances beside it, ``<m>_extreme_bracket_lower``/``_upper``), whether it is
+bracketed, the peak at the extreme with its band; for each phase peak and the
 first peak the power law a (L/H)^k fitted on the converged points only (NaN: not determinable);
 ``<m>_..._set_by_filter``: 1 where a headline number's change across tau exceeds its interval.
 ``dominant_phase`` and ``phase_change_distance`` at the answer's tau.
@@ -38,6 +39,7 @@ import xarray as xr
 from . import answer_stats as S
 from .convergence import FLAGS
 from .phases import PHASES
+from .refine import bracket
 from .signals import select_tau
 
 #: Candidate force metrics (the phase peaks and impulses of both forces, the first peak, Phi_max).
@@ -146,6 +148,7 @@ def _headline(st: xr.Dataset, pv: dict, m: str, L: np.ndarray, x: np.ndarray) ->
                     "extreme_value_lower": lo[k] if k >= 0 else math.nan,
                     "extreme_value_upper": hi[k] if k >= 0 else math.nan,
                     "extreme_converged": float(pv[f"{m}_converged"].values[k]) if k >= 0 else math.nan})
+        out["extreme_bracket_lower"], out["extreme_bracket_upper"] = bracket(L, med)[1:]
     if m in POWER_LAW_METRICS:
         conv = pv[f"{m}_converged"].values.astype(bool)
         kk, a, se = S.fit_power_law(x[conv], med[conv])
@@ -171,6 +174,8 @@ HEADLINE_ATTRS = {
     "extreme_interior": ("1", "1: the interval of the largest {m} contains neither end of the sweep (bracketed)"),
     "extreme_edge": ("1", "end of the sweep the interval of the largest {m} reaches: -1 closest, 1 farthest, "
                           "2 both, 0 none"),
+    "extreme_bracket_lower": ("m", "simulated distance next closer than L_extreme (0: the hydrostatic limit L = 0)"),
+    "extreme_bracket_upper": ("m", "simulated distance next farther than L_extreme (NaN: L_extreme is the farthest)"),
     "extreme_value": ("1", "largest median {m} (at L_extreme)"),
     "extreme_value_lower": ("1", "lower band end of {m} at L_extreme"),
     "extreme_value_upper": ("1", "upper band end of {m} at L_extreme"),

@@ -13,6 +13,7 @@ import xarray as xr
 
 from .answer import CANDIDATES, FORCE_CANDIDATES, POWER_LAW_METRICS, UNCERTAIN_LIMIT, at_tau
 from .phases import PHASES
+from .refine_answer import refine_markdown
 
 #: The headline metrics, in the order the answer gives them.
 HEADLINE = tuple(f"Phi_{p}_max" for p in PHASES) + ("Phi_first_peak", "Phi_max")
@@ -164,6 +165,7 @@ def answer_markdown(ans: xr.Dataset) -> str:
     for m in HEADLINE:
         if f"{m}_L_extreme" in ans:
             lines.append("* " + extreme_sentence(ans, m))
+    lines += refine_markdown(ans) + ([""] if "refine_stop" in ans else [])
     tau_ms = 1e3 * float(a["tau"])
     for m in POWER_LAW_METRICS:
         if f"{m}_k" not in ans:

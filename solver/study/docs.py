@@ -85,6 +85,7 @@ def study_config_table(root) -> str:
 
     import yaml
 
+    from .refine import Refinement
     from .schema import check_config
     from .sweep import Study, ensemble_dx
 
@@ -109,7 +110,10 @@ def study_config_table(root) -> str:
             ens = f"{members} members at {where}" + ("" if at is None else " (member 0 elsewhere)")
         else:
             ens = "none"
-        rows.append(f"| `{name}` | {what} | {_mm(sw['dx'])} | {L} | {_ms(sw['tau'])} | {ens} | {len(st.runs)} | "
+        ref = Refinement.from_study(st, check_cases=False)
+        n_ref = 2 * ref.rounds * (len(ref.runs) // max(len(ref.distances), 1)) if ref.active else 0
+        sims = f"{len(st.runs)}" + (f" + <= {n_ref} refined ({ref.rounds} round(s))" if n_ref else "")
+        rows.append(f"| `{name}` | {what} | {_mm(sw['dx'])} | {L} | {_ms(sw['tau'])} | {ens} | {sims} | "
                     f"{_mm(cfg['validation']['dx'])} |")
     return "\n".join(rows)
 

@@ -167,7 +167,8 @@ def config_schema(parameters: Mapping | None = None) -> dict:
     answer = obj(
         "the study's answer (results/answer.nc, answer.md, figures/answer.png; solver.post.answer)",
         {"tau": {"type": ["number", "null"], "exclusiveMinimum": 0.0, "default": None, "unit": "s",
-                 "description": "filter period of the answer; must be one of sweep.tau; null: figures.tau"}})
+                 "description": "filter period of the answer; must be one of sweep.tau; null: figures.tau"},
+         "refine": {**_refine_schema(obj), "default": {}}})
     validation = _validation_schema(params, case_props, obj)
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
@@ -199,6 +200,30 @@ def config_schema(parameters: Mapping | None = None) -> dict:
                                                "warmup rule"},
         },
     }
+
+
+def _refine_schema(obj) -> dict:
+    """``answer.refine``: the adaptive second stage (solver.study.refine, solver.post.refine)."""
+    from .refine import DEFAULTS, METRICS
+
+    return obj(
+        "adaptive second stage (a checkpoint per round, docs/study.md): each round adds the midpoints of the "
+        "bracket [L_(k-1), L_(k+1)] around the largest ensemble median of `metric` (finest dx, answer.tau) "
+        "until the bracket is no wider than `width`, or `rounds` are used; nothing beyond the farthest swept "
+        "distance, nothing below `min_distance`",
+        {"rounds": {"type": "integer", "minimum": 0, "maximum": 6, "default": DEFAULTS["rounds"], "unit": "1",
+                    "description": "most refinement rounds (0: off); each adds <= 2 distances, each distance "
+                                   "runs every dx and member of the sweep"},
+         "width": {"type": "number", "exclusiveMinimum": 0.0, "maximum": 50.0, "default": DEFAULTS["width"],
+                   "unit": "m", "description": "refinement stops once the bracket of the extreme is no wider "
+                                               "than this"},
+         "metric": {"type": "string", "pattern": "^(" + "|".join(METRICS) + ")$", "default": DEFAULTS["metric"],
+                    "unit": "-", "description": "force peak whose extreme is refined (Phi_max: the largest "
+                                                "filtered force of the run, whatever the phase)"},
+         "min_distance": {"type": ["number", "null"], "minimum": 0.0, "maximum": 50.0,
+                          "default": DEFAULTS["min_distance"], "unit": "m",
+                          "description": "no refined distance below this; null: the kernel support 3 h "
+                                         "(h = h_factor dx) of the coarsest sweep.dx"}})
 
 
 def _validation_schema(params: Mapping, case_props: Mapping, obj) -> dict:

@@ -1,7 +1,8 @@
-# All (run, tau) metrics -> results/study.nc (the one file a user needs).
+# All (run, tau) metrics, swept and refined distances -> results/study.nc (the one file a user needs).
 rule aggregate:
     input:
         metrics=METRICS,
+        refined=refined_metrics,  # the distances refinement added (refine.smk)
     output:
         STUDY_FILE,
     log:

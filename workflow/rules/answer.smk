@@ -3,6 +3,7 @@ rule answer:
     input:
         study=STUDY_FILE,
         inflow=INFLOW_FILES,
+        refine=REFINE_ROUNDS,
     output:
         nc=ANSWER_FILE,
         md=report(ANSWER_MD, caption="../report/answer_md.rst", category="Answer", labels={"figure": "answer.md"}),
@@ -12,6 +13,7 @@ rule answer:
         SOLVER_ENV
     params:
         tau=STUDY.answer_tau,
+        refine=REFINE.settings(),
         code=POST_HASH,
     script:
         "../scripts/answer.py"

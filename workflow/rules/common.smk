@@ -3,7 +3,12 @@ import os
 import re
 
 STUDY = S.Study.from_config(config)  # one entry per simulation; validated by the solver
-FREE = S.free_flow_runs(STUDY)  # free-flow runs (no wall within reach), one per (dx, member)
+# answer.refine: the runs at every distance a refinement round may add (refine.smk picks them)
+REFINE = S.Refinement.from_study(STUDY)
+ALL_RUNS = {**STUDY.runs, **REFINE.runs}  # run id -> flat case: the swept runs and the candidates
+ALL_VALUES = {**STUDY.run_values, **REFINE.run_values}
+# free-flow runs (no wall within reach), one per (dx, member), gauges at every swept/candidate L
+FREE = S.free_flow_runs(STUDY, REFINE)
 
 # Rerun rule: each rule carries the source hash of the package layer it runs as a param (params
 # are a rerun trigger; profiles/default drops the "code" trigger): solver/sph + config.py re-run
@@ -32,6 +37,7 @@ STUDY_FILE = "results/study.nc"
 ANSWER_FILE = "results/answer.nc"
 ANSWER_MD = "results/answer.md"
 FIGURE_DIR = "results/figures"
+REFINE_ROUND = "results/refine/round~{round}.yaml"
 FREE_RUN = "results/free/{free}/run.nc"
 FREE_CASE = "results/free/{free}/case.yaml"
 FREE_INFLOW = "results/free/{free}/inflow.nc"
@@ -45,7 +51,7 @@ def _alternatives(names):
 
 
 wildcard_constraints:
-    run=_alternatives(STUDY.run_ids),
+    run=_alternatives(ALL_RUNS),
     tau=_alternatives(STUDY.tau_ids),
     group=_alternatives(S.group_file_name(g) for g in STUDY.groups),
     free=_alternatives(FREE),
@@ -65,6 +71,7 @@ METRICS = [METRICS_FILE.format(run=r, tau=t) for r in STUDY.run_ids for t in STU
 
 localrules:
     aggregate,
+    refine,
     answer,
     inflow,
     fig_answer,

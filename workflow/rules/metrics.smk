@@ -16,7 +16,7 @@ rule metrics:
         runtime=10,
         mem_mb=2000,
     params:
-        coords=lambda w: STUDY.run_values[w.run],
+        coords=lambda w: ALL_VALUES[w.run],
         tau=lambda w: STUDY.tau_value(w.tau),
         options=config["metrics"],
         code=POST_HASH,

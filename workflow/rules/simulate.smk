@@ -1,4 +1,5 @@
-# One simulation per (dx, wall_distance, other swept case keys): results/runs/<run>/run.nc.
+# One simulation per (dx, wall_distance, other swept case keys): results/runs/<run>/run.nc (the
+# swept runs and the distances refinement adds, refine.smk).
 rule simulate:
     input:
         warmup=ancient(WARMUP_FLAG),
@@ -13,10 +14,10 @@ rule simulate:
         SOLVER_ENV
     threads: 1
     resources:
-        runtime=lambda w, threads: S.runtime_minutes(STUDY.runs[w.run], threads),
-        mem_mb=lambda w: S.memory_mb(STUDY.runs[w.run]),
+        runtime=lambda w, threads: S.runtime_minutes(ALL_RUNS[w.run], threads),
+        mem_mb=lambda w: S.memory_mb(ALL_RUNS[w.run]),
     params:
-        case=lambda w: STUDY.nested_case(w.run),
+        case=lambda w: S.nested_case(ALL_RUNS[w.run]),
         solver=SPH_HASH,
     script:
         "../scripts/simulate.py"

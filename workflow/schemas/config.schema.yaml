@@ -732,6 +732,48 @@ properties:
         default: null
         unit: s
         description: 'filter period of the answer; must be one of sweep.tau; null: figures.tau'
+      refine:
+        type: object
+        description: 'adaptive second stage (a checkpoint per round, docs/study.md): each round adds the
+          midpoints of the bracket [L_(k-1), L_(k+1)] around the largest ensemble median of `metric` (finest
+          dx, answer.tau) until the bracket is no wider than `width`, or `rounds` are used; nothing beyond
+          the farthest swept distance, nothing below `min_distance`'
+        unit: '-'
+        additionalProperties: false
+        properties:
+          rounds:
+            type: integer
+            minimum: 0
+            maximum: 6
+            default: 1
+            unit: '1'
+            description: 'most refinement rounds (0: off); each adds <= 2 distances, each distance runs
+              every dx and member of the sweep'
+          width:
+            type: number
+            exclusiveMinimum: 0.0
+            maximum: 50.0
+            default: 0.05
+            unit: m
+            description: refinement stops once the bracket of the extreme is no wider than this
+          metric:
+            type: string
+            pattern: ^(Phi_max|Phi_first_peak|Phi_impact_max|Phi_runup_max|Phi_fallback_max|Phi_pair_max|Phi_pair_first_peak|Phi_pair_impact_max|Phi_pair_runup_max|Phi_pair_fallback_max)$
+            default: Phi_max
+            unit: '-'
+            description: 'force peak whose extreme is refined (Phi_max: the largest filtered force of
+              the run, whatever the phase)'
+          min_distance:
+            type:
+            - number
+            - 'null'
+            minimum: 0.0
+            maximum: 50.0
+            default: null
+            unit: m
+            description: 'no refined distance below this; null: the kernel support 3 h (h = h_factor dx)
+              of the coarsest sweep.dx'
+        default: {}
     default: {}
   validation:
     type: object

@@ -4,6 +4,7 @@ from solver.post.aggregate import aggregate
 from solver.study import redirect_output
 
 with redirect_output(snakemake.log[0]):
-    ds = aggregate([open_dataset(p) for p in snakemake.input.metrics], list(snakemake.params.run_dims))
+    files = [*snakemake.input.metrics, *snakemake.input.refined]  # swept and refined distances
+    ds = aggregate([open_dataset(p) for p in files], list(snakemake.params.run_dims))
     write_dataset(ds, snakemake.output[0])
     print(f"wrote {snakemake.output[0]}: {dict(ds.sizes)}")

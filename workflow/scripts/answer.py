@@ -1,10 +1,12 @@
-"""results/study.nc (+ the free-flow inflow files) -> results/answer.nc and results/answer.md (rule
-answer): solver.post.answer."""
+"""results/study.nc (+ the free-flow inflow files, the refinement rounds) -> results/answer.nc and
+results/answer.md (rule answer): solver.post.answer, solver.post.refine_answer."""
 import xarray as xr
+import yaml
 
 from solver.io import open_dataset, write_dataset, write_text
 from solver.post.answer import add_inflow, build_answer
 from solver.post.answer_md import answer_markdown
+from solver.post.refine_answer import add_refinement
 from solver.study import redirect_output
 
 with redirect_output(snakemake.log[0]):
@@ -15,6 +17,11 @@ with redirect_output(snakemake.log[0]):
         if "member" not in study.dims:
             inflow = inflow.isel(member=0, drop=True)
         ans = add_inflow(ans, study, inflow)
+    rounds = []
+    for path in snakemake.input.refine:  # the refinement rounds' records (none: refinement off)
+        with open(path) as fh:
+            rounds.append(yaml.safe_load(fh))
+    ans = add_refinement(ans, rounds, dict(snakemake.params.refine))
     write_dataset(ans, snakemake.output.nc)
     text = answer_markdown(ans)
     write_text(snakemake.output.md, text)
