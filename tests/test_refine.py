@@ -151,3 +151,21 @@ def test_a_round_record_and_the_answer_say_what_the_bracket_is():
     off = add_refinement(ans.drop_vars([v for v in ans if v.startswith("refine")]), [],
                          {**settings, "rounds": 0, "why_off": "other case keys are swept (alpha)"})
     assert R.STOP[int(off["refine_stop"])] == "off" and "alpha" in "\n".join(refine_markdown(off))
+
+
+def test_the_answer_gives_every_force_metric_its_bracket_at_every_tau():
+    from test_post_answer import synthetic_study
+
+    from solver.post.answer import at_tau, build_answer
+
+    ans = build_answer(synthetic_study(taus=(0.002, 0.004)), tau=0.004)
+    assert ans["Phi_fallback_max_extreme_bracket_lower"].dims == ("tau",)
+    for t in (0.002, 0.004):  # the fall-back peak is largest at 1.2 m, between 0.9 and 1.5 m
+        assert at_tau(ans, "Phi_fallback_max_extreme_bracket_lower", t) == 0.9
+        assert at_tau(ans, "Phi_fallback_max_extreme_bracket_upper", t) == 1.5
+    # the first peak falls with L: largest at the closest wall, bracketed by L = 0 and the next distance
+    assert at_tau(ans, "Phi_first_peak_extreme_bracket_lower") == 0.0
+    assert at_tau(ans, "Phi_first_peak_extreme_bracket_upper") == 0.3
+    edge = build_answer(synthetic_study().sel(wall_distance=[0.15, 0.3, 0.6]), tau=0.004)
+    assert math.isnan(at_tau(edge, "Phi_fallback_max_extreme_bracket_upper"))  # beyond the sweep
+    assert ans["Phi_fallback_max_extreme_bracket_upper"].attrs["units"] == "m"

@@ -228,8 +228,8 @@ def test_dry_run_refinement_rounds_are_checkpoints_in_the_dag(wf):
     c = _job_counts(r.stdout)
     assert c["refine"] == 2 and "results/refine/round~2.yaml" in r.stdout
     assert "checkpoint" in r.stdout
-    r = snakemake(wf, "-n", "--cores", "2", "--configfile", "r2.yaml",
-                  "results/runs/dx~0.01/wall_distance~0.375/member~2/run.nc")
+    r = snakemake(wf, "-n", "--cores", "2", "results/runs/dx~0.01/wall_distance~0.375/member~2/run.nc",
+                  "--configfile", "r2.yaml")
     assert r.returncode == 0 and _job_counts(r.stdout)["simulate"] == 1, r.stderr + r.stdout
     (wf / "r0.yaml").write_text("answer:\n  refine:\n    rounds: 0\n")
     r = snakemake(wf, "-n", "--cores", "2", "--configfile", "r0.yaml")
