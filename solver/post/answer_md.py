@@ -165,7 +165,7 @@ def answer_markdown(ans: xr.Dataset) -> str:
     for m in HEADLINE:
         if f"{m}_L_extreme" in ans:
             lines.append("* " + extreme_sentence(ans, m))
-    lines += refine_markdown(ans) + ([""] if "refine_stop" in ans else [])
+    lines += refine_markdown(ans)
     tau_ms = 1e3 * float(a["tau"])
     for m in POWER_LAW_METRICS:
         if f"{m}_k" not in ans:

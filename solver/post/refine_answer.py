@@ -87,7 +87,7 @@ def add_refinement(ans: xr.Dataset, rounds: Sequence[Mapping], settings: Mapping
 
 
 def refine_markdown(ans: xr.Dataset) -> list[str]:
-    """answer.md's paragraph on where the load is largest: the refined bracket, in words."""
+    """answer.md's bullets on where the load is largest: the refined bracket, in words."""
     if "refine_stop" not in ans:
         return []
     a = ans.attrs
@@ -95,28 +95,39 @@ def refine_markdown(ans: xr.Dataset) -> list[str]:
     state = R.STOP[int(ans["refine_stop"])]
     tau_ms = 1e3 * float(a["tau"])
     if state == "off":
-        return ["", "## Where the load is largest (refinement)", "",
-                f"Refinement is off ({a.get('refine_why_off') or 'answer.refine.rounds = 0'})."]
+        return [f"* **Where the load is largest**: refinement is off "
+                f"({a.get('refine_why_off') or 'answer.refine.rounds = 0'})."]
     Lx, lo, hi, peak = (float(ans[v]) for v in ("refine_L_extreme", "refine_bracket_lower", "refine_bracket_upper",
                                                "refine_peak"))
+    if not math.isfinite(Lx):
+        return [f"* **Where the load is largest**: `{m}` has no finite median."]
     rounds = ans["refine_round"].values
     L = ans["wall_distance"].values
     adds = "; ".join(f"round {r}: " + ", ".join(f"{x:g}" for x in L[rounds == r]) + " m"
                      for r in range(1, int(a["refine_rounds"]) + 1) if (rounds == r).any()) or "none"
     top = f"{hi:g} m (L/H = {hi / H:.2f})" if math.isfinite(hi) else "beyond the sweep"
-    lines = ["", "## Where the load is largest (refinement)", "",
-             f"`{m}` (ensemble median at the finest dx, tau = {tau_ms:g} ms) is largest at the simulated distance "
-             f"L = {Lx:g} m (L/H = {Lx / H:.2f}), {peak:.2f}; the extreme lies in the **bracket "
-             f"[{lo:g} m, {top}]**." if math.isfinite(Lx) else f"`{m}`: no finite median.", "",
-             f"Refinement (answer.refine: at most {a['refine_rounds']} round(s), width {float(a['refine_width']):g} m, "
-             f"no distance below {float(a['refine_min_distance']):g} m) used {int(ans['refine_rounds_used'])} "
-             f"round(s), added {adds}, and stopped because {R.STOP_WORDS[state]}.", "",
-             "What the interval is: the bracket is the pair of simulated distances beside the largest median, the next "
-             "closer one (L = 0, the column against the wall, where the load is the hydrostatic Phi = 1, when the "
-             "largest is the closest wall) and the next farther one. If the median load curve has a single maximum "
-             "and the medians are ordered as the true loads, the maximum lies between them. It is not a confidence "
-             "interval: the scatter of the medians is in the band-overlap set of each metric (the simulated distances "
-             "whose band top reaches the lower band end of the largest point, `<m>_L_extreme_lower`/`_upper`), and a "
-             "bracket whose neighbours lie inside that set is not resolved by the ensemble. The brackets of every "
-             "force metric at every tau are `<m>_extreme_bracket_lower`/`_upper` in answer.nc."]
-    return lines
+    si = peak * float(a.get("force_scale_N_per_m", math.nan))
+    resolved = ""
+    if f"{m}_L_extreme_lower" in ans:
+        j = int(np.argmin(np.abs(ans["tau"].values - float(a["tau"])))) if "tau" in ans.dims else None
+        pick = (lambda v: float(ans[v][j]) if j is not None else float(ans[v]))  # noqa: E731
+        s_lo, s_hi = pick(f"{m}_L_extreme_lower"), pick(f"{m}_L_extreme_upper")
+        resolved = (" The ensemble resolves it: no other simulated distance's band reaches the largest point's "
+                    "lower band end." if s_lo == s_hi == Lx else
+                    f" The ensemble does not resolve it: the bands of L = {s_lo:g} ... {s_hi:g} m reach the largest "
+                    "point's lower band end (band overlap).")
+    return [
+        f"* **Where the load is largest** (`{m}`, ensemble median at the finest dx, tau = {tau_ms:g} ms): at the "
+        f"simulated distance L = {Lx:g} m (L/H = {Lx / H:.2f}), {peak:.2f} ({si:.0f} N/m); "
+        f"the extreme lies in the **bracket [{lo:g} m, {top}]**.{resolved} Refinement (answer.refine: at most "
+        f"{a['refine_rounds']} round(s), width {float(a['refine_width']):g} m, no distance below "
+        f"{float(a['refine_min_distance']):g} m) used {int(ans['refine_rounds_used'])} round(s), added {adds}, "
+        f"and stopped because {R.STOP_WORDS[state]}.",
+        "* What that interval is: the bracket is the pair of simulated distances beside the largest median, the "
+        "next closer one (L = 0, the column against the wall, where the load is the hydrostatic Phi = 1, when the "
+        "largest is the closest wall) and the next farther one. If the median load curve has a single maximum and "
+        "the medians are ordered as the true loads, the maximum lies between them. It is not a confidence interval: "
+        "the scatter of the medians is in the band-overlap set of each metric (the simulated distances whose band "
+        "top reaches the lower band end of the largest point, `<m>_L_extreme_lower`/`_upper`, the sentences "
+        "above), and a bracket whose neighbours lie inside that set is not resolved by the ensemble. Every force "
+        "metric's bracket at every tau: `<m>_extreme_bracket_lower`/`_upper` in answer.nc."]
