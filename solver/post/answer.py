@@ -22,7 +22,9 @@ distance of its extreme and its interval (the distances whose band reaches the e
 end), whether it is bracketed, the peak at the extreme with its band; for each phase peak and the
 first peak the power law a (L/H)^k fitted on the converged points only (NaN: not determinable);
 ``<m>_..._set_by_filter``: 1 where a headline number's change across tau exceeds its interval.
-``dominant_phase`` and ``phase_change_distance`` at the answer's tau.
+``dominant_phase`` and ``phase_change_distance`` at the answer's tau. What the answer vouches for
+(the bias per phase against the experiment, ``<phase>_vouched``) and the episodes of Phi < 0 with
+their causes: :mod:`solver.post.answer_validity`.
 
 Numpy/xarray only; :func:`solver.post.answer_md.answer_markdown` writes the same in sentences and a table.
 """
@@ -36,6 +38,7 @@ import numpy as np
 import xarray as xr
 
 from . import answer_stats as S
+from . import answer_validity as V
 from .convergence import FLAGS
 from .phases import PHASES
 from .signals import select_tau
@@ -184,10 +187,12 @@ HEADLINE_ATTRS = {
 }
 
 
-def build_answer(study: xr.Dataset, tau=None, candidates: Sequence[str] = CANDIDATES) -> xr.Dataset:
+def build_answer(study: xr.Dataset, tau=None, candidates: Sequence[str] = CANDIDATES,
+                 bias: xr.Dataset | None = None) -> xr.Dataset:
     """The answer dataset of the module docstring from a study dataset: per-point variables at filter
     period ``tau`` [s] (exact, default the study's first tau; :func:`solver.post.signals.select_tau`),
-    headline numbers at every swept tau."""
+    headline numbers at every swept tau; the validity per phase (:mod:`solver.post.answer_validity`)
+    from the bias table ``bias`` (default the stored one, :mod:`solver.post.validation_bias`)."""
     st, tau_used = select_tau(study, tau)
     taus = [float(t) for t in study["tau"].values] if "tau" in study.dims else [tau_used]
     H = float(st.attrs.get("column_height", 0.3))
@@ -241,50 +246,12 @@ def build_answer(study: xr.Dataset, tau=None, candidates: Sequence[str] = CANDID
         for suffix, key in (("", "k"), ("_lower", "k_lower"), ("_upper", "k_upper"), ("_prefactor", "k_prefactor")):
             out[f"power_law_exponent{suffix}" if suffix != "_prefactor" else "power_law_prefactor"] = \
                 out[f"{POWER_LAW_METRIC}_{key}"].copy()
-    _negative_force(st, out)
-    _experiment(st, out)
+    V.negative_force(st, out)
+    V.experiment_peaks(st, out)
     _dominant_phase(out, L)
+    if bias is not None or V.VB.stored_path().is_file():
+        out = V.add_validity(out, bias)
     return out
-
-
-def _experiment(st: xr.Dataset, out: xr.Dataset) -> None:
-    """The impact peaks against the experiment where the study has its case (L = 1.01 m, the
-    Lobovsky tank): the largest filtered P per sensor (median over members at the finest dx, at the
-    answer's tau) beside Table 2 of Lobovsky et al. (2014) and their ratio."""
-    from .lobovsky import GEOMETRY, load_peak_table
-
-    L = st["wall_distance"].values
-    hit = np.flatnonzero(np.isclose(L, GEOMETRY["wall_distance"], rtol=1e-9))
-    if "P_max" not in st or "sensor" not in st["P_max"].dims or not hit.size:
-        return
-    table = load_peak_table()
-    sim = st["P_max"].sel(dx=st["dx"].min()).isel(wall_distance=int(hit[0]))
-    sim = sim.median("member", skipna=True) if "member" in sim.dims else sim
-    sim = sim.sel(sensor=table["sensor"].values).reset_coords(drop=True)
-    out["P_peak_sim_lobovsky"] = sim.assign_attrs(_attrs("1", "largest filtered P per sensor at L = 1.01 m (the "
-                                                              "Lobovsky case): median at the finest dx"))
-    for k in ("median", "p2_5", "p97_5"):
-        out[f"P_peak_exp_{k}"] = xr.DataArray(table[k].values, dims="sensor", attrs=_attrs(
-            "1", f"Lobovsky et al. (2014) Table 2 per-run peak P, {k} of 100 runs (as shipped, quoted second-hand)"))
-    out["P_peak_bias"] = (out["P_peak_sim_lobovsky"] / out["P_peak_exp_median"]).assign_attrs(
-        _attrs("1", "simulated over measured median peak P per sensor at L = 1.01 m"))
-
-
-def _negative_force(st: xr.Dataset, out: xr.Dataset) -> None:
-    """Episodes of Phi < 0 in the filtered force history at the answer's tau (contiguous stretches)."""
-    if "Phi" not in st or "T" not in st["Phi"].dims:
-        return
-    phi = st["Phi"].transpose(..., "T").values.reshape(-1, st.sizes["T"])
-    neg = np.nan_to_num(phi, nan=0.0) < 0
-    starts = (neg[:, 1:] & ~neg[:, :-1]).sum(axis=1) + neg[:, 0]
-    ran = np.isfinite(phi).any(axis=1)
-    out["negative_force_episodes"] = xr.DataArray(np.int32(starts[ran].sum()), attrs=_attrs(
-        "1", "stretches of filtered Phi < 0 over all runs at the answer's tau"))
-    out["negative_force_runs"] = xr.DataArray(np.int32((starts[ran] > 0).sum()), attrs=_attrs(
-        "1", "runs whose filtered Phi goes below 0 at the answer's tau"))
-    out["Phi_min"] = xr.DataArray(float(np.nanmin(phi[ran])) if ran.any() else math.nan, attrs=_attrs(
-        "1", "most negative filtered Phi over all runs at the answer's tau"))
-    out.attrs["n_runs"] = int(ran.sum())
 
 
 def _dominant_phase(out: xr.Dataset, L: np.ndarray) -> None:

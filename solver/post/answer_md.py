@@ -12,6 +12,7 @@ import numpy as np
 import xarray as xr
 
 from .answer import CANDIDATES, FORCE_CANDIDATES, POWER_LAW_METRICS, UNCERTAIN_LIMIT, at_tau
+from .answer_validity import negative_force_sentence, validity_lines
 from .phases import PHASES
 
 #: The headline metrics, in the order the answer gives them.
@@ -184,38 +185,32 @@ def answer_markdown(ans: xr.Dataset) -> str:
         elif math.isfinite(change):
             lines.append(f"* The phase carrying the largest force median changes at L = {change:.2f} m "
                          f"(L/H = {change / H:.2f}): {', '.join(f'{x:g} m: {n}' for x, n in zip(L, names))}.")
-    lines += ["", "## What the study vouches for, per phase", ""]
-    for p in PHASES:
-        m = f"Phi_{p}_max"
-        if m in ans:
-            n = int(ans[m].notnull().sum())
-            c = int(ans[f"{m}_converged"].where(ans[m].notnull()).sum())
-            say = ("converged at every distance" if n and c == n else
-                   "converged at no distance: its loads are 2-D single-phase SPH estimates the grid study cannot "
-                   "vouch for" if c == 0 else f"converged at {c} of {n} distances only")
-            bias = ("the peak pressures at L = 1.01 m, next bullet" if p == "impact" and
-                    "P_peak_bias" in ans else "not measured by this study (the Lobovský comparison is "
-                    "`snakemake validation`, docs/validation.md)")
-            lines.append(f"* **{p}** (`{m}`): {say}. Bias against the experiment: {bias}.")
+    vl = validity_lines(ans)
+    lines += vl or ["", "## What the study vouches for, per phase", ""]
+    if not vl:
+        for p in PHASES:
+            m = f"Phi_{p}_max"
+            if m in ans:
+                n = int(ans[m].notnull().sum())
+                c = int(ans[f"{m}_converged"].where(ans[m].notnull()).sum())
+                lines.append(f"* **{p}** (`{m}`): converged at {c} of {n} distances; no bias table "
+                             "(python -m solver.post.validation_bias).")
+    lines.append("")
     if "P_peak_bias" in ans:
         parts = [f"{str(sn)} {_f(ans['P_peak_sim_lobovsky'][k])} vs {_f(ans['P_peak_exp_median'][k])} "
                  f"[{_f(ans['P_peak_exp_p2_5'][k])}, {_f(ans['P_peak_exp_p97_5'][k])}] (ratio "
                  f"{_f(ans['P_peak_bias'][k])})" for k, sn in enumerate(ans["sensor"].values)]
-        lines.append("* Against the experiment, at L = 1.01 m only (the Lobovský case): the largest filtered pressure "
+        lines.append("* In this study itself, at L = 1.01 m only (the Lobovský case): the largest filtered pressure "
                      "P = p/(rho0 g H) per sensor, this study (median, finest dx) vs the measured median [2.5, 97.5 %] "
                      "of 100 runs (Lobovský et al. 2014, Table 2, as shipped in solver/post/data/lobovsky2014): "
-                     + "; ".join(parts) + ". Each is the run's largest filtered P, Table 2's definition; the phase it "
-                     "falls in is not checked here, and the late rise is not compared (`snakemake validation`).")
+                     + "; ".join(parts) + ". Each is the run's largest filtered P, Table 2's definition, whatever "
+                     "phase it falls in (at P4 the late rise).")
     for m in CANDIDATES:
         if f"{m}_n_last_sample" in ans and int(ans[f"{m}_n_last_sample"]) > 0 and m in HEADLINE:
             lines.append(f"* `{m}`: {int(ans[f'{m}_n_last_sample'])} run value(s) fell on the run's last samples "
                          "(the record stops, not a peak) and are left out (NaN).")
     if "negative_force_episodes" in ans:
-        lines.append(f"* The filtered force goes below 0 in {int(ans['negative_force_runs'])} of "
-                     f"{int(a.get('n_runs', 0))} runs ({int(ans['negative_force_episodes'])} episodes, down to "
-                     f"Phi = {_f(ans['Phi_min'])}): the weakly compressible equation of state allows tension (p < 0) "
-                     "at the wall sensors and the filter of eq. (8) can overshoot after a spike; this study does "
-                     "not separate the two.")
+        lines.append(negative_force_sentence(ans))
     lines += ["", "## Headline numbers at every tau", ""] + _tau_table(ans)
     lines += ["", "## Candidate metrics: convergence per point", "",
               "Per point by the rule above; 'too uncertain' adds points whose ensemble relative half-range "

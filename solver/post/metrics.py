@@ -12,6 +12,7 @@ import numpy as np
 import xarray as xr
 
 from .gauges import gauge_metrics
+from .negative_force import negative_force_metrics
 from .phases import PHASES, phase_bounds, phase_impulse, phase_peak, runup_height
 from .signals import (
     STUDY_IMPACT_THRESHOLD,
@@ -135,7 +136,14 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
            "(found in the corner right after impact)")
     scalar("Y_P_corner_max", y_corner, "1", "height Y = y/H of P_corner_max")
     scalar("T_P_corner_max", t_corner, "1", "time T of P_corner_max")
-    _phase_metrics(ds, T, phi, T_imp, i_imp, scalar, first_peak_drop, first_peak_min_fraction)
+    bounds = _phase_metrics(ds, T, phi, T_imp, i_imp, scalar, first_peak_drop, first_peak_min_fraction)
+    if raw is not None and "Phi" in raw:  # episodes of Phi < 0 and their causes (solver.post.negative_force)
+        tau_T = tau * (float(ds.attrs.get("g", 9.81)) / float(ds.attrs.get("column_height", 0.3))) ** 0.5
+        pair = np.asarray(ds["Phi_pair"].values, dtype=float) if "Phi_pair" in ds else None
+        for name, (value, long_name) in negative_force_metrics(
+                grid, on_grid(T, phi, grid), np.asarray(raw["T"].values, dtype=float),
+                np.asarray(raw["Phi"].values, dtype=float), tau_T, T_imp, bounds, T, pair).items():
+            scalar(name, value, "1", long_name)
     for name, (units, long_name) in RUN_ATTRS.items():
         val = ds.attrs.get(name, nan)
         try:
@@ -170,9 +178,9 @@ def run_metrics(ds: xr.Dataset, *, tau: float | None = None, coords: Mapping[str
     return out
 
 
-def _phase_metrics(ds, T, phi, T_imp, i_imp, scalar, drop, min_fraction) -> None:
+def _phase_metrics(ds, T, phi, T_imp, i_imp, scalar, drop, min_fraction) -> dict:
     """Per-phase metrics (solver.post.phases) of both forces and the corner pressure, plus the
-    pair force's overall maximum and first peak."""
+    pair force's overall maximum and first peak; returns the phase bounds."""
     nan = float("nan")
     Pw = np.asarray(ds["P_on_wall"].transpose("y_wall", "time").values, dtype=float)
     Yw = wall_Y(ds)
@@ -212,3 +220,4 @@ def _phase_metrics(ds, T, phi, T_imp, i_imp, scalar, drop, min_fraction) -> None
         peak, _ = phase_peak(T, corner, start, end, last)
         scalar(f"P_corner_{phase}_max", peak, "1", f"largest filtered pressure P on the wall array in the "
                f"{phase} phase")
+    return bounds

@@ -18,6 +18,7 @@ from .aggregate import COORD_ATTRS
 VALIDATION_SUMMARY_VARIABLES = (
     "impact_T", "first_peak_P", "first_peak_T", "max_P", "max_T", "second_rise_T", "plateau_P",
     "second_max_P", "second_max_T", "rms_difference", "impact_T_difference", "first_peak_rel_error",
+    "late_rise_rel_error",
     "max_P_rel_error", "max_P_in_band", "table2_median", "table2_p2_5", "table2_p97_5")
 #: Per-run facts (run-file attributes) in the summary, over dx.
 VALIDATION_RUN_FACTS = {

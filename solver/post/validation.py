@@ -20,14 +20,7 @@ import numpy as np
 import xarray as xr
 
 from ..io import write_csv, write_dataset
-from .lobovsky import (
-    GEOMETRY,
-    REFERENCE,
-    SENSOR_Z_MM,
-    SENSORS,
-    load_experiment,
-    load_peak_table,
-)
+from .lobovsky import GEOMETRY, REFERENCE, SENSOR_Z_MM, SENSORS, load_experiment, load_peak_table
 from .signals import (
     FIRST_PEAK_WINDOW,
     VALIDATION_IMPACT_THRESHOLD,
@@ -211,8 +204,9 @@ def validate(filtered_ds: xr.Dataset, tau=None, *, experiment: xr.Dataset | None
         ``first_peak_P``/``_T``, ``max_P``/``_T``, ``plateau_P``, ``second_rise_T``,
         ``second_max_P``/``_T``, ``max_P_rel_error`` (max_P / Table-2 median - 1) and
         ``max_P_in_band`` (Table-2 2.5 %-97.5 % band); over ``sensor``: ``rms_difference``
-        (T in ``rms_window``), ``impact_T_difference`` (sim - exp), ``first_peak_rel_error``
-        (sim / exp - 1), ``table2_median``/``_p2_5``/``_p97_5``. Attrs: ``tau``, ``tau_T``,
+        (T in ``rms_window``), ``impact_T_difference`` (sim - exp), ``first_peak_rel_error`` and
+        ``late_rise_rel_error`` (sim / exp - 1 of ``first_peak_P``, ``second_max_P``: the late-rise
+        metric), ``table2_median``/``_p2_5``/``_p97_5``. Attrs: ``tau``, ``tau_T``,
         the metric parameters and ``warnings`` ('; '-joined, '' if none).
 
     Notes
@@ -283,6 +277,9 @@ def validate(filtered_ds: xr.Dataset, tau=None, *, experiment: xr.Dataset | None
         "units": "1", "long_name": "impact time difference sim - exp"})
     out["first_peak_rel_error"] = xr.Variable("sensor", values["first_peak_P"][0] / values["first_peak_P"][1] - 1, {
         "units": "1", "long_name": "relative first-impact peak error sim/exp - 1 (against the single run)"})
+    out["late_rise_rel_error"] = xr.Variable("sensor", values["second_max_P"][0] / values["second_max_P"][1] - 1, {
+        "units": "1", "long_name": "relative late-rise error sim/exp - 1: second_max_P (largest P after the "
+                                   "plateau, on the common record) against the single run"})
     out["table2_median"] = xr.Variable("sensor", med, {"units": "1", "long_name": "median per-run peak P (Table 2)"})
     out["table2_p2_5"] = xr.Variable("sensor", lo, {"units": "1", "long_name": "2.5 % per-run peak P (Table 2)"})
     out["table2_p97_5"] = xr.Variable("sensor", hi, {"units": "1", "long_name": "97.5 % per-run peak P (Table 2)"})
@@ -342,7 +339,8 @@ def format_table(ds: xr.Dataset) -> str:
     peak("second_max_P", "second_max_T")
     row("rms_difference", [_fmt(get("rms_difference", None, s)) for s in sensors])
     row("impact_T_difference", [_fmt(get("impact_T_difference", None, s), "+.3f") for s in sensors])
-    row("first_peak_rel_error", [f"{_fmt(100 * get('first_peak_rel_error', None, s), '+.1f')} %" for s in sensors])
+    for name in ("first_peak_rel_error", "late_rise_rel_error"):
+        row(name, [f"{_fmt(100 * get(name, None, s), '+.1f')} %" for s in sensors])
     row("Table 2 peak median", [_fmt(get("table2_median", None, s), ".2f") for s in sensors])
     row("Table 2 peak 2.5-97.5 %", [f"{_fmt(get('table2_p2_5', None, s), '.2f')}-"
                                    f"{_fmt(get('table2_p97_5', None, s), '.2f')}" for s in sensors])

@@ -3,6 +3,7 @@ rule answer:
     input:
         study=STUDY_FILE,
         inflow=INFLOW_FILES,
+        bias="solver/post/data/validation_bias.csv",  # stored, written on purpose (solver.post.validation_bias)
     output:
         nc=ANSWER_FILE,
         md=report(ANSWER_MD, caption="../report/answer_md.rst", category="Answer", labels={"figure": "answer.md"}),

@@ -5,7 +5,7 @@ from solver.study import redirect_output
 
 with redirect_output(snakemake.log[0]):
     ds = open_dataset(snakemake.input.filtered)
-    raw = open_dataset(snakemake.input.run, variables=["P"])  # only the sensor readings
+    raw = open_dataset(snakemake.input.run, variables=["P", "Phi"])  # sensor readings, raw force (Phi < 0)
     out = run_metrics(ds, tau=snakemake.params.tau, coords=dict(snakemake.params.coords), raw=raw,
                       **dict(snakemake.params.options))
     write_dataset(out, snakemake.output[0])
