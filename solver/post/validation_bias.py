@@ -184,9 +184,13 @@ def read_csv(path=None) -> xr.Dataset:
 
 
 def _commit() -> str:
+    """HEAD's short hash, '+dirty' when solver/ differs from it (the stored table itself aside)."""
+    def git(*args):
+        return subprocess.run(["git", *args], capture_output=True, text=True, check=True,
+                              cwd=Path(__file__).parent).stdout.strip()
     try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                              check=True, cwd=Path(__file__).parent).stdout.strip()
+        dirty = git("status", "--porcelain", "--", "..", f":!data/{STORED}")
+        return git("rev-parse", "--short", "HEAD") + ("+dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
 
