@@ -85,3 +85,19 @@ def test_run_metrics_counts_a_tension_episode_of_the_raw_force():
     assert float(m["Phi_neg_episodes"]) == 1 and float(m["Phi_neg_tension"]) == 1
     assert float(m["Phi_neg_filter"]) == float(m["Phi_neg_noise"]) == 0
     assert math.isclose(float(m["Phi_neg_min"]), -0.3, abs_tol=1e-9)
+
+
+def test_run_episodes_filters_a_run_file_and_finds_the_pull(tmp_path, capsys):
+    from solver.io import write_dataset
+    from solver.post.negative_force import main, run_episodes
+
+    raw, T_imp = synthetic_run(t_end=5.0)
+    pull = (raw["T"] > T_imp + 2.0) & (raw["T"] < T_imp + 2.2)
+    for name in ("Phi", "Phi_pair"):
+        raw[name] = raw[name].where(~pull, -0.3)
+    [e] = run_episodes(raw, 0.002, dT=0.01)
+    assert e["cause"] == "tension" and T_imp + 2.0 < e["T_min"] < T_imp + 2.2
+    assert e["raw_median"] == pytest.approx(-0.3) and e["pair_mean"] < 0
+    write_dataset(raw, tmp_path / "run.nc")
+    assert main([str(tmp_path / "run.nc"), "--tau", "0.002"]) == 0
+    assert "1 runs, 1 with Phi < 0, 1 episodes; by cause: filter 0, noise 0, tension 1" in capsys.readouterr().out

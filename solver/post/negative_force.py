@@ -82,20 +82,39 @@ def episode_phase(T: float, T_impact: float, bounds: dict) -> str:
     return PHASES[-1]
 
 
+def episode_table(grid, phi_grid, T_raw, phi_raw, tau_T: float, T_impact: float, bounds: dict,
+                  T_pair=None, pair=None) -> list[dict]:
+    """One dict per episode: ``T_start``, ``T_end``, ``T_min``, ``Phi_min``, ``phase``, ``cause``, and
+    the raw force's median and the pair force's mean over it (the criteria's inputs)."""
+    grid, phi_grid = np.asarray(grid, dtype=float), np.asarray(phi_grid, dtype=float)
+    T_raw, phi_raw = np.asarray(T_raw, dtype=float), np.asarray(phi_raw, dtype=float)
+    rows = []
+    for i0, i1 in episodes(phi_grid):
+        j = i0 + int(np.argmin(phi_grid[i0:i1]))
+        a, b = grid[i0], grid[i1 - 1]
+        inside = (T_raw >= a) & (T_raw <= b)
+        sel = None if pair is None else (np.asarray(T_pair) >= a) & (np.asarray(T_pair) <= b)
+        rows.append({"T_start": float(a), "T_end": float(b), "T_min": float(grid[j]), "Phi_min": float(phi_grid[j]),
+                     "phase": episode_phase(grid[j], T_impact, bounds),
+                     "cause": classify(a, b, T_raw, phi_raw, tau_T, T_pair, pair),
+                     "raw_median": float(np.nanmedian(phi_raw[inside])) if inside.any() else math.nan,
+                     "pair_mean": float(np.nanmean(np.asarray(pair)[sel])) if sel is not None and sel.any()
+                     else math.nan})
+    return rows
+
+
 def negative_force_metrics(grid, phi_grid, T_raw, phi_raw, tau_T: float, T_impact: float, bounds: dict,
                            T_pair=None, pair=None) -> dict[str, tuple[float, str]]:
     """Per-run counts: ``Phi_neg_episodes``, ``Phi_neg_<cause>``, ``Phi_neg_<phase>``, and the
     deepest episode's ``Phi_neg_min``, ``T_Phi_neg_min``; {name: (value, long_name)}."""
-    grid, phi_grid = np.asarray(grid, dtype=float), np.asarray(phi_grid, dtype=float)
+    eps = episode_table(grid, phi_grid, T_raw, phi_raw, tau_T, T_impact, bounds, T_pair, pair)
     count = {c: 0 for c in CAUSES} | {p: 0 for p in EPISODE_PHASES}
-    eps = episodes(phi_grid)
     low, t_low = math.nan, math.nan
-    for i0, i1 in eps:
-        j = i0 + int(np.argmin(phi_grid[i0:i1]))
-        count[classify(grid[i0], grid[i1 - 1], T_raw, phi_raw, tau_T, T_pair, pair)] += 1
-        count[episode_phase(grid[j], T_impact, bounds)] += 1
-        if not phi_grid[j] >= low:
-            low, t_low = float(phi_grid[j]), float(grid[j])
+    for e in eps:
+        count[e["cause"]] += 1
+        count[e["phase"]] += 1
+        if not e["Phi_min"] >= low:
+            low, t_low = e["Phi_min"], e["T_min"]
     out = {"Phi_neg_episodes": (float(len(eps)), "stretches of filtered Phi < 0 on the common T grid")}
     for c in CAUSES:
         out[f"Phi_neg_{c}"] = (float(count[c]), f"episodes of filtered Phi < 0 caused by: {c} "
@@ -105,3 +124,56 @@ def negative_force_metrics(grid, phi_grid, T_raw, phi_raw, tau_T: float, T_impac
     out["Phi_neg_min"] = (low, "most negative filtered Phi of the run (NaN: never below 0)")
     out["T_Phi_neg_min"] = (t_low, "time T of Phi_neg_min")
     return out
+
+
+def run_episodes(run, tau: float, dT: float = 0.005) -> list[dict]:
+    """The episodes of one run file (a Dataset or a path) at filter period ``tau`` [s], as the pipeline
+    finds them (eq. 8 filter, then :func:`solver.post.metrics.run_metrics`'s grid, phases and impact)."""
+    from ..io import open_dataset
+    from .filters import filter_run
+    from .metrics import _phase_metrics
+    from .signals import STUDY_IMPACT_THRESHOLD, common_grid, impact_index, on_grid, select_tau
+
+    raw = open_dataset(run) if not hasattr(run, "data_vars") else run
+    ds = select_tau(filter_run(raw, [tau]), tau)[0]
+    T, phi = np.asarray(ds["T"].values, dtype=float), np.asarray(ds["Phi"].values, dtype=float)
+    T_raw = np.asarray(raw["T"].values, dtype=float)
+    j = impact_index(np.asarray(raw["P"].sel(sensor="P1").values, dtype=float), STUDY_IMPACT_THRESHOLD)
+    T_imp = math.nan if j is None else float(T_raw[j])
+    bounds = _phase_metrics(ds, T, phi, T_imp, None, lambda *a: None, 0.1, 0.2)
+    grid = common_grid(float(T[-1]), dT)
+    tau_T = tau * math.sqrt(float(raw.attrs["g"]) / float(raw.attrs["column_height"]))
+    pair = np.asarray(ds["Phi_pair"].values, dtype=float) if "Phi_pair" in ds else None
+    return episode_table(grid, on_grid(T, phi, grid), T_raw, np.asarray(raw["Phi"].values, dtype=float), tau_T,
+                         T_imp, bounds, T, pair)
+
+
+def main(argv=None) -> int:
+    """``python -m solver.post.negative_force RUN.nc ... --tau S``: every episode of every run, then the
+    counts per cause and per phase."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--tau", type=float, default=0.004, help="filter period [s] (default 0.004)")
+    a = ap.parse_args(argv)
+    total = {c: 0 for c in CAUSES} | {p: 0 for p in EPISODE_PHASES}
+    n_runs = n_neg = 0
+    for path in a.runs:
+        eps = run_episodes(path, a.tau)
+        n_runs += 1
+        n_neg += bool(eps)
+        for e in eps:
+            total[e["cause"]] += 1
+            total[e["phase"]] += 1
+            print(f"{path}: T {e['T_start']:.3f}-{e['T_end']:.3f}, min {e['Phi_min']:.3f} at {e['T_min']:.3f} "
+                  f"({e['phase']}): {e['cause']} (raw median {e['raw_median']:.3f}, pair mean {e['pair_mean']:.3f})")
+    print(f"{n_runs} runs, {n_neg} with Phi < 0, {sum(total[c] for c in CAUSES)} episodes; by cause: "
+          + ", ".join(f"{c} {total[c]}" for c in CAUSES) + "; by phase: "
+          + ", ".join(f"{p} {total[p]}" for p in EPISODE_PHASES))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
+
