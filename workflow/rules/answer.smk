@@ -1,9 +1,12 @@
 # The study's answer: wall loads per phase vs wall distance with uncertainty (results/answer.*).
+import solver.post.validation_bias as VB
+
+
 rule answer:
     input:
         study=STUDY_FILE,
         inflow=INFLOW_FILES,
-        bias="solver/post/data/validation_bias.csv",  # stored, written on purpose (solver.post.validation_bias)
+        bias=str(VB.stored_path()),  # stored table, written on purpose (python -m solver.post.validation_bias)
     output:
         nc=ANSWER_FILE,
         md=report(ANSWER_MD, caption="../report/answer_md.rst", category="Answer", labels={"figure": "answer.md"}),
