@@ -108,3 +108,30 @@ def test_the_bias_table_nearest_the_answers_tau_is_used():
                        for tau, r in ((0.002, 1.0), (0.008, 2.0))])
     assert float(VB.at_tau(t, 0.003)["ratio"].values[0]) == 1.0
     assert float(VB.at_tau(t, 0.007)["ratio"].values[0]) == 2.0
+
+
+def test_the_answer_sums_the_episodes_of_phi_below_zero_per_cause_and_phase():
+    from solver.post.negative_force import CAUSES, EPISODE_PHASES
+
+    st = synthetic_study()
+    dims = ("dx", "wall_distance", "member", "tau")
+    shape = tuple(st.sizes[d] for d in dims)
+    T = np.arange(0.0, 1.0, 0.1)
+    phi = np.ones(shape + (T.size,))
+    phi[0, 0, 0, 0, 3:5] = -0.4  # one run, one episode: a tension in the fall-back
+    st = st.assign_coords(T=T)
+    st["Phi"] = (dims + ("T",), phi)
+    for n in CAUSES + EPISODE_PHASES:
+        v = np.zeros(shape)
+        v[0, 0, 0, 0] = 1.0 if n in ("tension", "fallback") else 0.0
+        st[f"Phi_neg_{n}"] = (dims, v)
+    st["Phi_neg_min"] = (dims, np.where(phi.min(-1) < 0, -0.4, np.nan))
+    st["T_Phi_neg_min"] = (dims, np.full(shape, 0.3))
+    ans = build_answer(st, tau=0.004, bias=_table())
+    assert int(ans["negative_force_episodes"]) == 1 and int(ans["negative_force_runs"]) == 1
+    assert dict(zip(ans["cause"].values, ans["negative_force_by_cause"].values.tolist())) == {
+        "filter": 0, "noise": 0, "tension": 1, "array_only": 0}
+    assert int(ans["negative_force_fallback"]) == 1 and float(ans["T_Phi_min"]) == pytest.approx(0.3)
+    text = answer_markdown(ans)
+    assert "By cause (solver.post.negative_force, per episode): 1 tension" in text
+    assert "0 filter overshoot" in text and "fallback 1" in text
