@@ -180,7 +180,7 @@ def read_csv(path=None) -> xr.Dataset:
     rows = list(csv.DictReader(body))
     text = ("sensor", "feature", "phase")
     return to_dataset([{c: (r[c] if c in text else float(r[c])) for c in COLUMNS} for r in rows],
-                      attrs | {"file": str(path)})
+                      attrs | {"file": f"solver/post/data/{STORED}" if path == stored_path() else str(path)})
 
 
 def _commit() -> str:
