@@ -1,9 +1,13 @@
 # The study's answer: wall loads per phase vs wall distance with uncertainty (results/answer.*).
+import solver.post.validation_bias as VB
+
+
 rule answer:
     input:
         study=STUDY_FILE,
         inflow=INFLOW_FILES,
         refine=REFINE_ROUNDS,
+        bias=str(VB.stored_path()),  # stored table, written on purpose (python -m solver.post.validation_bias)
     output:
         nc=ANSWER_FILE,
         md=report(ANSWER_MD, caption="../report/answer_md.rst", category="Answer", labels={"figure": "answer.md"}),
