@@ -38,7 +38,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-HEADER = ("mode", "dx [mm]", "T_end", "fluid", "total", "threads", "load", "env", "steps", "list builds",
+HEADER = ("code", "mode", "dx [mm]", "T_end", "fluid", "total", "threads", "load", "env", "steps", "list builds",
           "loop [s]", "ms/step", "M particle-steps/s", "peak RSS [MiB]")
 
 
@@ -99,7 +99,8 @@ def main():
 
 def row_text(r: dict) -> str:
     """One table row of a measured row."""
-    return (f"| {r['mode']} | {1e3 * r['dx']:g} | {r['t_end']:.3g} | {r['n_fluid']} | {r['n_total']} | "
+    return (f"| {r.get('code', '-')} | {r['mode']} | {1e3 * r['dx']:g} | {r['t_end']:.3g} | {r['n_fluid']} | "
+            f"{r['n_total']} | "
             f"{r['threads']} | {r.get('load', 0)} | {r.get('env') or '-'} | {r['steps']} | {r['builds']} | "
             f"{r['loop_s']:.1f} | "
             f"{1e3 * r['loop_s'] / r['steps']:.2f} | {r['rate'] / 1e6:.2f} | {r['peak_mib']:.0f} |")

@@ -61,6 +61,12 @@ def answer_figure(ans: xr.Dataset, path, *, dpi: int = 120) -> Path:
                             ("Phi_surge", dict(color="0.5", ls=(0, (5, 2)), lw=1.0), r"surge $9 (h_{max}/H)^2$")):
         if v in ans:
             axes[0].plot(x, ans[v].values, label=label, **style)
+    if "refine_bracket_lower" in ans and np.isfinite(float(ans["refine_bracket_lower"])):
+        H = float(ans.attrs["column_height"])
+        lo, hi = float(ans["refine_bracket_lower"]) / H, float(ans["refine_bracket_upper"]) / H
+        hi = hi if np.isfinite(hi) else x.max()  # beyond the sweep: open to the right
+        axes[0].axvspan(lo, hi, color="0.85", zorder=0,
+                        label=f"bracket of the largest {ans.attrs.get('refine_metric', 'Phi_max')} (answer.refine)")
     if "Phi_in_max" in ans:
         axes[0].legend(loc="upper right", fontsize=7)
     axes[0].set_ylabel(r"peak force $\Phi = 2F/(\rho_0 g H^2)$ [1]")
