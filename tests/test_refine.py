@@ -13,9 +13,9 @@ import xarray as xr
 import yaml
 
 from solver import study as S
+from solver.config import candidate_distances
 from solver.post import refine as R
 from solver.post.refine_answer import add_refinement, refine_markdown, round_record
-from solver.study.refine import candidate_distances
 
 SWEPT = [0.075, 0.15, 0.3, 0.6, 1.01, 2.1]  # the default study's distances [m]
 L_MIN = 0.08
@@ -62,11 +62,12 @@ def test_a_monotone_curve_is_beyond_the_sweep_and_nothing_is_added():
     assert L[k] == 2.1 and lo == 1.01 and math.isnan(hi)
 
 
-def test_no_data_and_the_candidates_of_both_layers_agree():
+def test_no_data_and_the_candidates():
+    """The one candidate list (solver.config) of both layers: the dyadic points, none below L_min."""
     assert R.next_distances([0.1, 0.2], [np.nan, np.nan], 0.05) == ([], "no_data")
-    for rounds in (1, 2, 3):
-        assert R.candidate_distances(SWEPT, rounds, L_MIN) == candidate_distances(SWEPT, rounds, L_MIN)
+    assert R.candidate_distances is candidate_distances
     assert candidate_distances(SWEPT, 1, L_MIN) == [0.1125, 0.225, 0.45, 0.805, 1.555]
+    assert len(candidate_distances(SWEPT, 2, 0.0)) == 3 * len(SWEPT) and min(candidate_distances(SWEPT, 2)) > 0
     with pytest.raises(ValueError, match="not a declared candidate"):
         R.next_distances(SWEPT, [load_curve(0.45)(x) for x in SWEPT], 0.01, L_MIN, 1, candidates=[0.1125])
 

@@ -22,7 +22,7 @@ Each round (:func:`next_distances`) adds the midpoints of both halves of the bra
 ``rounds_used``      no round is left.
 
 Every point a round can add is a dyadic point (depth <= rounds) of an interval between consecutive
-swept distances (L = 0 included): :func:`candidate_distances` lists them all in advance, so the
+swept distances (L = 0 included): :func:`solver.config.candidate_distances` lists them all in advance, so the
 workflow declares every possible run up front (solver.study.refine).
 """
 
@@ -32,6 +32,8 @@ import math
 from typing import Sequence
 
 import numpy as np
+
+from ..config import candidate_distances
 
 #: Why refinement stopped (or ``refining``: it added distances); the flag values of answer.nc.
 STOP = ("refining", "width_reached", "rounds_used", "at_min_distance", "beyond_sweep", "no_data", "off")
@@ -50,22 +52,6 @@ STOP_WORDS = {
 }
 #: Distances are rounded to this many decimals [m] (run directory names).
 DECIMALS = 6
-
-
-def candidate_distances(swept: Sequence[float], rounds: int, min_distance: float = 0.0) -> list[float]:
-    """Every distance refinement can add: the dyadic points k / 2^rounds (0 < k < 2^rounds) of each
-    interval between consecutive swept distances, L = 0 the left end of the first, not below
-    ``min_distance``, rounded to :data:`DECIMALS`; sorted, without the swept ones."""
-    ends = sorted({0.0, *(float(v) for v in swept)})
-    have = {round(v, DECIMALS) for v in ends}
-    out = set()
-    n = 2 ** int(rounds)
-    for a, b in zip(ends[:-1], ends[1:]):
-        for k in range(1, n):
-            v = round(a + (b - a) * k / n, DECIMALS)
-            if v >= min_distance - 1e-12 and v not in have:
-                out.add(v)
-    return sorted(out)
 
 
 def bracket(L: Sequence[float], median: Sequence[float]) -> tuple[int, float, float]:

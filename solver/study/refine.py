@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Mapping
 
-from ..config import PARAMETERS
+from ..config import PARAMETERS, candidate_distances
 from .sweep import LEADING_RUN_DIMS, MEMBER_DIM, Study, format_value
 
 #: Kernel support in smoothing lengths (solver.sph.kernel.SUPPORT; the study layer does not import sph).
@@ -38,23 +38,6 @@ def default_min_distance(config: Mapping) -> float:
     sweep = dict(config["sweep"])
     hf = [float(v) for v in sweep.get("h_factor", [case.get("h_factor", PARAMETERS["h_factor"].default)])]
     return round(KERNEL_SUPPORT * max(hf) * max(float(d) for d in sweep["dx"]), 6)
-
-
-def candidate_distances(swept, rounds: int, min_distance: float = 0.0, decimals: int = 6) -> list[float]:
-    """Every distance refinement can add: the dyadic points k / 2^rounds (0 < k < 2^rounds) of each
-    interval between consecutive swept distances, L = 0 the left end of the first, not below
-    ``min_distance``, rounded to ``decimals``; sorted, without the swept ones (the same as
-    solver.post.refine.candidate_distances, which the checkpoint snaps its midpoints to)."""
-    ends = sorted({0.0, *(float(v) for v in swept)})
-    have = {round(v, decimals) for v in ends}
-    out = set()
-    n = 2 ** int(rounds)
-    for a, b in zip(ends[:-1], ends[1:]):
-        for k in range(1, n):
-            v = round(a + (b - a) * k / n, decimals)
-            if v >= min_distance - 1e-12 and v not in have:
-                out.add(v)
-    return sorted(out)
 
 
 @dataclass
