@@ -441,9 +441,12 @@ def test_refinement_checkpoint_on_synthetic_runs(wf):
     midpoints 0.4 and 0.905 m; study.nc and the answer hold them, the answer's bracket is [0.4, 0.905]."""
     cfg = yaml.safe_load((wf / ".test/config.yaml").read_text())
     cfg["answer"] = {"refine": {"rounds": 1, "width": 0.05}}
+    cfg["sweep"]["tau"] = [0.004]  # one filter period: half the filter and metrics jobs
     (wf / "refine.yaml").write_text(yaml.safe_dump(cfg))
     _synthetic_runs(wf, "refine.yaml", load=lambda L: 1.0 + 3.0 * (L / 0.6) * np.exp(1.0 - L / 0.6))
-    r = snakemake(wf, "--cores", "2", "--configfile", "refine.yaml", timeout=600)
+    # the answer only (the figures are the other synthetic test's)
+    r = snakemake(wf, "results/answer.nc", "results/answer.md", "--cores", "2", "--configfile", "refine.yaml",
+                  timeout=600)
     assert r.returncode == 0, r.stderr[-5000:]
     assert "rule simulate:" not in r.stderr and "checkpoint refine" in r.stderr
     rec = yaml.safe_load((wf / "results/refine/round~1.yaml").read_text())
