@@ -113,11 +113,7 @@ def fluid_rates(x, y, u, v, rho, inv_rho, vol, prho2, nbr, cnt,
     nb = blk.shape[0] - 1
     for b in prange(nb):
         base = off[b] - blk[b]
-        for q in range(off[b], off[b + 1]):
-            work[q, 0] = 0.0
-            work[q, 1] = 0.0
-            work[q, 2] = 0.0
-            work[q, 3] = 0.0
+        work[off[b]:off[b + 1]] = 0.0  # this block's segment
         t = tmp[b]
         for i in range(blk[b], blk[b + 1]):
             xi = x[i]

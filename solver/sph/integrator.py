@@ -88,9 +88,7 @@ def shepard_density(x, y, vol, nbr, cnt, xw, yw, rhow, nbrw, cntw, m, vol_w, h, 
     nb = blk.shape[0] - 1
     for b in prange(nb):
         base = off[b] - blk[b]
-        for q in range(off[b], off[b + 1]):
-            work[q, 0] = 0.0
-            work[q, 1] = 0.0
+        work[off[b]:off[b + 1]] = 0.0  # this block's segment
         t = tmp[b]
         for i in range(blk[b], blk[b + 1]):
             xi = x[i]
