@@ -26,11 +26,12 @@ def plan_lines(study: Study, refine: Refinement, free: dict) -> list[str]:
     (:func:`solver.study.free_flow_runs`)."""
     n_tau = len(study.taus)
     n_wall = len(study.runs)
-    cost = study_cost([*study.runs.values(), *(f["case"] for f in free.values())], 2 * n_wall * n_tau + len(free))
+    # one filter and one metrics job per wall run (each writes every tau's file), one inflow job per free-flow run
+    cost = study_cost([*study.runs.values(), *(f["case"] for f in free.values())], 2 * n_wall + len(free))
     lines = [
         f"study: {n_wall + len(free)} simulations ({n_wall} wall runs, {len(free)} free-flow runs) and "
-        f"{2 * n_wall * n_tau} filter/metrics jobs ({n_tau} tau); cost model (solver.study.jobs, one thread "
-        f"per job): {_h(cost['total'])} ({_h(cost['simulation'])} of time loops, {_h(cost['jobs'])} of job "
+        f"{2 * n_wall} filter/metrics jobs (one of each per run, {n_tau} tau each); cost model "
+        f"(solver.study.jobs, one thread per job): {_h(cost['total'])} ({_h(cost['simulation'])} of time loops, {_h(cost['jobs'])} of job "
         "overhead)"
     ]
     gaps: dict[float, set] = {}
@@ -56,7 +57,7 @@ def plan_lines(study: Study, refine: Refinement, free: dict) -> list[str]:
         n = refine.most_runs
         lines.append(
             f"refinement (answer.refine) may add up to {n} simulations ({refine.rounds} round(s) x <= 2 "
-            f"distances x <= {refine.most_runs_per_distance} runs) and {2 * n * n_tau} filter/metrics jobs "
+            f"distances x <= {refine.most_runs_per_distance} runs) and {2 * n} filter/metrics jobs "
             f"after its checkpoint(s), which a dry run cannot list; candidate distances {_m(refine.distances)} "
             f"(none below {refine.min_distance:g} m)"
         )

@@ -45,6 +45,9 @@ SIMULATION = "results/{simulation}/run.nc"  # the output of the one simulate rul
 RUN = "results/runs/{run}/run.nc"
 FILTERED = "results/filtered/{run}/tau~{tau}/filtered.nc"
 METRICS_FILE = "results/metrics/{run}/tau~{tau}/metrics.nc"
+# one filter job and one metrics job per run write every tau's file (rules filter, metrics)
+FILTERED_RUN = [FILTERED.format(run="{run}", tau=t) for t in STUDY.tau_ids]
+METRICS_RUN = [METRICS_FILE.format(run="{run}", tau=t) for t in STUDY.tau_ids]
 STUDY_FILE = "results/study.nc"
 ANSWER_FILE = "results/answer.nc"
 ANSWER_MD = "results/answer.md"
@@ -64,7 +67,6 @@ def _alternatives(names):
 wildcard_constraints:
     simulation=_alternatives(SIMULATIONS),
     run=_alternatives(ALL_RUNS),
-    tau=_alternatives(STUDY.tau_ids),
     group=_alternatives(S.group_file_name(g) for g in STUDY.groups),
     free=_alternatives(FREE),
 

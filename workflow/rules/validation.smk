@@ -61,7 +61,7 @@ rule validation_filter:
         runtime=20,
         mem_mb=4000,
     params:
-        taus=VALIDATION.taus,
+        taus=[VALIDATION.taus],  # one output, every tau
         code=CODE["validation_filter"],
     script:
         "../scripts/filter.py"
