@@ -31,8 +31,8 @@ def plan_lines(study: Study, refine: Refinement, free: dict) -> list[str]:
     lines = [
         f"study: {n_wall + len(free)} simulations ({n_wall} wall runs, {len(free)} free-flow runs) and "
         f"{2 * n_wall} filter/metrics jobs (one of each per run, {n_tau} tau each); cost model "
-        f"(solver.study.jobs, one thread per job): {_h(cost['total'])} ({_h(cost['simulation'])} of time loops, {_h(cost['jobs'])} of job "
-        "overhead)"
+        f"(solver.study.jobs, one thread per job): {_h(cost['total'])} ({_h(cost['simulation'])} of time "
+        f"loops, {_h(cost['jobs'])} of job overhead)"
     ]
     gaps: dict[float, set] = {}
     for rec in study.not_run:
