@@ -25,8 +25,8 @@ answer:
   tau: null              # s, null: figures.tau
   refine:                # adaptive second stage (docs/study.md): brackets the distance of the largest load
     rounds: 1            # 0: off; each round adds <= 2 distances, each at every dx (that resolves it) and
-                         # member: here <= 18 simulations + 108 filter/metrics jobs after its checkpoint
-                         # (391 jobs in the dry run + up to 126; the plan printed at parse time says so)
+                         # member: here <= 18 simulations + 36 filter/metrics jobs after its checkpoint
+                         # (187 jobs in the dry run + up to 54; the plan printed at parse time says so)
     width: 0.05          # m, stop once the bracket [L_(k-1), L_(k+1)] is no wider than this
     metric: Phi_pair_max # the force peak whose extreme is refined (the pair force: the headline)
     min_distance: null   # m, no refined distance below; null: kernel support 3 h of the finest dx (40 mm)

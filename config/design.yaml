@@ -14,15 +14,15 @@
 # * tau from 2 to 50 ms: past the column's acoustic period 4H/c0 = 35 ms at c0 = 20 sqrt(gH)
 #   (17.5 ms at 40 sqrt(gH)).
 #
-# `snakemake -n --configfile config/design.yaml`: 3954 jobs, 384 simulations (328 wall runs, 24 at
-# c0 = 40 sqrt(gH), 32 free-flow runs) and 3520 filter/metrics jobs; the refinement round may add up
-# to 64 simulations and 640 filter/metrics jobs after its checkpoint. Do not read this header for
-# the counts of an edited copy: the plan Snakemake prints at parse time gives them.
+# `snakemake -n --configfile config/design.yaml`: 1138 jobs, 384 simulations (328 wall runs, 24 at
+# c0 = 40 sqrt(gH), 32 free-flow runs) and 704 filter/metrics jobs (one of each per wall run, every
+# tau in it); the refinement round may add up to 64 simulations and 128 filter/metrics jobs after
+# its checkpoint. Do not read this header for the counts of an edited copy: the plan Snakemake
+# prints at parse time gives them.
 # Cost (the cost model of solver/study/jobs.py, one thread per job, at its rate of the float32 pair
-# loop, docs/speed.md): 1.3 core-hours of time loops (7 mm 0.91, the c0 pair 0.30 of it) + 1.64
-# core-hours of job overhead = 2.9 core-hours, an ideal 1.5 h on 2 cores (expect about 3 h: the
-# default study took about twice its model's ideal); the refinement may add about 0.5 core-hours.
-# The time loops scale with 1/(the kernel's speed), the job overhead does not.
+# loop, docs/speed.md): 1.3 core-hours of time loops (7 mm 0.91, the c0 pair 0.30 of it) + 0.47
+# core-hours of job overhead = 1.8 core-hours, an ideal 54 min on 2 cores; the measured wall time
+# is in docs/study.md ("The design study").
 case:
   perturbation: 0.05     # 1, initial positions jittered by +-5 % of dx: each run is one draw
 

@@ -193,12 +193,23 @@ def test_cold_and_warm_numba_cache_give_bit_identical_run_files(tmp_path):
     NUMBA_CACHE_DIR) or loaded from the cache. (Before the one compile path the cold-cache run executed the
     once-optimised prange gufunc and the warm one the cached copy: front_x 3e-15 apart from
     T = 0.29, Phi 5e-14 and P 2.5e-13 from T = 2.86 in this case; solver.sph.kernel_cache.)"""
+    import os
+    import subprocess
+    import sys
+
     from solver.io import open_dataset
 
     cache = tmp_path / "cache"
     sets = ("dx=0.03", "t_end=3", "snapshot_T=[2.9]")
     _cli_run(cache, tmp_path / "cold.nc", *sets)  # empty cache: kernels compiled for this run
     assert list(cache.rglob("*.nbi"))
+    # every kernel the time loop may call is now in the cache (solver.sph.kernel_cache.kernels): a
+    # later run spawns no compiling child (one that was never called, max_displacement2, made every
+    # run of a study start one, 1.4 s each, until 2026-12-18)
+    code = "from solver.sph import kernel_cache; print(kernel_cache.missing())"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and r.stdout.strip() == "[]", r.stdout + r.stderr
     _cli_run(cache, tmp_path / "warm.nc", *sets)  # the same kernels loaded from the cache
     a, b = open_dataset(tmp_path / "cold.nc"), open_dataset(tmp_path / "warm.nc")
     assert a["T"].values[-1] == pytest.approx(3.0) and float(a["Phi"].max()) > 0.1  # past the impact

@@ -226,7 +226,7 @@ def test_dry_run_default(wf):
     assert [(d, L) for d, L in pairs if not _resolved(d, L)] == [(0.02, 0.075)]
     n_free = len(cfg["dx"]) * ens["members"]  # one free-flow run per (dx, member), shared by every distance
     assert c["simulate"] == n_runs + n_free  # one rule for every kind of run
-    assert c["filter"] == c["metrics"] == n_runs * len(cfg["tau"])
+    assert c["filter"] == c["metrics"] == n_runs  # one of each per run, each writes every tau's file
     assert c["warmup"] == 1 and c["aggregate"] == 1 and c["answer"] == 1 and c["fig_answer"] == 1
     assert c["shallow"] == 1 and c["load_duration"] == 1  # one job each, not one per run or tau
     assert c["fig_pressure_map"] == len(cfg["dx"])
@@ -249,7 +249,7 @@ def test_dry_run_default(wf):
     assert "close walls (close_wall_rule: L >= 3 h_factor dx): not run at dx = 20 mm: L = 0.075 m" in r.stderr
     # the numbers README.md and docs/study.md give for the default study are this dry run's
     total = sum(c.values())
-    extra = most * (1 + 2 * len(cfg["tau"]))
+    extra = most * 3  # per added run: its simulation, its filter job and its metrics job
     readme = " ".join((ROOT / "README.md").read_text().split())
     assert (
         f"`snakemake -n` lists {total} jobs, {c['simulate']} of them simulations ({n_runs} wall runs and "
@@ -257,7 +257,7 @@ def test_dry_run_default(wf):
     ) in readme
     assert (
         f"the refinement round (answer.refine) then adds at most {most} simulations (2 distances × 3 dx × 3 "
-        f"members) and {2 * most * len(cfg['tau'])} filter/metrics jobs, {total} jobs + up to {extra} from refinement"
+        f"members) and {2 * most} filter/metrics jobs, {total} jobs + up to {extra} from refinement"
     ) in readme
     study = " ".join((ROOT / "docs" / "study.md").read_text().split())
     assert (
@@ -305,7 +305,7 @@ def test_dry_run_design_config(wf):
     n_c0 = len(sub["wall_distance"]) * members
     n_free = len(sw["dx"]) * members
     assert c["simulate"] == n_base + n_c0 + n_free
-    assert c["filter"] == c["metrics"] == (n_base + n_c0) * len(sw["tau"])
+    assert c["filter"] == c["metrics"] == n_base + n_c0  # one of each per run
     assert "results/runs/dx~0.007/wall_distance~0.03/c0_factor~28.284/member~7/run.nc" in r.stdout
     assert "results/runs/dx~0.007/wall_distance~0.03/member~7/run.nc" in r.stdout  # the base: no c0 part
     assert "results/runs/dx~0.02/wall_distance~0/member~7/run.nc" in r.stdout  # L = 0 at every dx
@@ -364,7 +364,7 @@ def test_dry_run_test_config(wf):
     r = snakemake(wf, "-n", "--cores", "2", "--configfile", ".test/config.yaml")
     assert r.returncode == 0, r.stderr + r.stdout
     c = _job_counts(r.stdout)
-    assert c["simulate"] == 6 + 3 and c["filter"] == 12  # 6 wall runs, 3 free-flow runs
+    assert c["simulate"] == 6 + 3 and c["filter"] == 6  # 6 wall runs, 3 free-flow runs
 
 
 def test_dry_run_paper_config(wf):
@@ -612,7 +612,7 @@ def test_refinement_checkpoint_on_synthetic_runs(wf):
     cfg = yaml.safe_load((wf / ".test/config.yaml").read_text())
     cfg["answer"] = {"refine": {"rounds": 1, "width": 0.05}}
     cfg["ensemble"] = {"members": 3, "dx": [0.025]}  # the answer's ensemble rule: >= 3 at the finest dx
-    cfg["sweep"]["tau"] = [0.004]  # one filter period: half the filter and metrics jobs
+    cfg["sweep"]["tau"] = [0.004]  # one filter period: half the filtering and metrics work
     (wf / "refine.yaml").write_text(yaml.safe_dump(cfg))
     _synthetic_runs(wf, "refine.yaml", load=lambda L: 1.0 + 3.0 * (L / 0.6) * np.exp(1.0 - L / 0.6))
     # the answer only (the figures are the other synthetic test's)
@@ -752,7 +752,7 @@ def test_end_to_end_tiny_and_rerun_rule_per_layer(tiny):
             path.write_text(original)
         seen[edited] = jobs
         assert set(jobs) - {"all"} == expected, (edited, jobs)
-    assert seen["sph/kernel.py"]["simulate"] == 6 + 3 and seen["post/metrics.py"]["metrics"] == 12
+    assert seen["sph/kernel.py"]["simulate"] == 6 + 3 and seen["post/metrics.py"]["metrics"] == 6
     assert _dry_run_jobs(wf, env) == {}  # sources restored: nothing to do again
     # editing a workflow script re-runs nothing either (no "code" trigger in profiles/default)
     with open(wf / "workflow" / "scripts" / "plot_study.py", "a") as fh:
@@ -919,7 +919,7 @@ def test_adding_a_distance_to_a_finished_study_costs_its_wall_runs_only(tiny):
         "results/runs/dx~0.025/wall_distance~0.9/member~1/run.nc",
         "results/runs/dx~0.03/wall_distance~0.9/member~0/run.nc",
     ]
-    assert c["simulate"] == 3 and c["filter"] == c["metrics"] == 3 * 2 and c["inflow"] == 3
+    assert c["simulate"] == 3 and c["filter"] == c["metrics"] == 3 and c["inflow"] == 3
     assert not any("results/free/" in f for f in sims) and "warmup" not in c
 
 

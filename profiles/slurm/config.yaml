@@ -49,7 +49,8 @@ set-resources:
     runtime: 10
     mem_mb: 2000
 
-# filter + metrics of up to 8 (run, tau) pairs share one SLURM job (rule group "postprocess");
+# filter + metrics of up to 8 runs (each job every tau of its run) share one SLURM job (rule group
+# "postprocess");
 # aggregate and the figures are localrules (run on the submit host).
 group-components:
   postprocess: 8

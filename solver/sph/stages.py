@@ -25,7 +25,7 @@ from .boundary import Walls
 from .equations import PairParams
 from .gate import Gate, GateLaw
 from .kernel import SUPPORT
-from .neighbours import SKIN_FACTOR, Neighbours, cell_origins
+from .neighbours import SKIN_FACTOR, Neighbours, cell_origins, max_displacement2
 from .sampling import Sampler, SimulationError
 from .state import Fluid
 
@@ -210,6 +210,7 @@ def warm_up(run: Run) -> None:
     f = run.fluid
     loops.shepard_density(f.pair_arrays(), run.walls.pair_arrays(), run.nb.ff, run.nb.fw, run.prm, np.empty(f.n))
     run.sampler.readings(f, run.order, run.cell_start)
+    max_displacement2(f.x, f.y, f.x, f.y)  # the rebuild criterion where the integrator gives no d2, moving walls
     run.sampler.gauges.read(f.x, f.y, f.u, f.p, f.rho, f.m, run.order, run.cell_start, run.grid.args, run.prm.h)
     wallforce.wall_pair_force(f.pair_arrays(), run.walls.pair_arrays(), run.nb.fw, run.walls.on_wall, run.prm, f.fx)
     rates(run)
