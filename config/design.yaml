@@ -20,9 +20,9 @@
 # its checkpoint. Do not read this header for the counts of an edited copy: the plan Snakemake
 # prints at parse time gives them.
 # Cost (the cost model of solver/study/jobs.py, one thread per job, at its rate of the float32 pair
-# loop, docs/speed.md): 1.3 core-hours of time loops (7 mm 0.91, the c0 pair 0.30 of it) + 0.47
-# core-hours of job overhead = 1.8 core-hours, an ideal 54 min on 2 cores; the measured wall time
-# is in docs/study.md ("The design study").
+# loop, docs/speed.md): 1.3 core-hours of time loops (7 mm 0.91, the c0 pair 0.30 of it) + 1.5
+# core-hours of job overhead (the filter eq. 8 at 5 tau up to 50 ms: 0.95) = 2.8 core-hours, an
+# ideal 84 min on 2 cores; the measured wall time is in docs/study.md ("The design study").
 case:
   perturbation: 0.05     # 1, initial positions jittered by +-5 % of dx: each run is one draw
 

@@ -87,14 +87,24 @@ STEP_FACTOR = 1.04
 MEMORY_BASE_MB = 210.0
 MEMORY_PER_PARTICLE_MB = 1.0e-3
 MEMORY_PER_READING_MB = 44e-6
-#: CPU seconds of a simulate job beyond its time loop (the interpreter, the Numba cache load, the run
-#: file): the tiny study's runs (dx = 30, 25 mm) took 1.9-2.9 s of CPU for loops of 0.6-3.3 s
-#: (their benchmark.tsv, 2026-12-18).
-SIMULATION_JOB_S = 1.5
-#: CPU seconds of a filter, metrics or inflow job: filter 1.2 s, metrics 1.0 s on a 10 mm run to
-#: T = 8 (python -m solver filter; solver.post.metrics.run_metrics), the script's Snakemake preamble
-#: 0.13 s, and Snakemake's bookkeeping (2026-12-18, this project's 2-core VM).
+#: CPU seconds of a simulate job beyond its time loop (the interpreter, the imports, the Numba cache
+#: load, the run file): the default study's 78 simulations took 3.8 s each beyond their loops, 1.4 s
+#: of it a needless compiling child process, since removed (benchmark.tsv against the logged loop
+#: time, 2026-12-18, this project's 2-core VM).
+SIMULATION_JOB_S = 2.4
+#: CPU seconds of a metrics or inflow job, and of a filter job beyond its filtering: the
+#: interpreter, the imports, the script's Snakemake preamble (0.13 s) and Snakemake's bookkeeping
+#: (2026-12-18, this project's 2-core VM: a filter job of the design study took 1.37 s + the term
+#: of :data:`FILTER_S_PER_WORK`; metrics jobs 1.6 s at 3 tau in the quiet default study).
 POSTPROCESS_JOB_S = 1.5
+#: CPU seconds per tau of a metrics job beyond :data:`POSTPROCESS_JOB_S` (the design study's
+#: metrics jobs took 2.3-3.5 s at 5 tau beside its other jobs).
+METRICS_S_PER_TAU = 0.3
+#: CPU seconds of the filter eq. (8) per unit of its work, wall-array rows x samples x samples in a
+#: window of 6 tau, summed over tau (solver.post.filters: O(rows N K)): the least-squares fit of
+#: 184 filter jobs of the design study (dx 20-7 mm, tau 2-50 ms, 2.4-21 s each; median residual
+#: 30 %; 2026-12-18, beside its simulations).
+FILTER_S_PER_WORK = 1.05e-8
 #: Kernel support radius in units of h (SUPPORT of solver.sph.kernel; the study layer does not import
 #: sph): the wall has ceil(3 h/dx) layers, and a refined wall stands no closer than 3 h (solver.study.refine).
 KERNEL_SUPPORT = 3.0
@@ -147,14 +157,28 @@ def runtime_minutes(case: Mapping, threads: int = 1) -> int:
     return int(math.ceil(3 * runtime_seconds(case, threads) / 60 + 10))
 
 
-def study_cost(cases: Iterable[Mapping], postprocess_jobs: int) -> dict[str, float]:
-    """CPU seconds of a study on one thread per job: ``simulation`` (the time loops of ``cases``,
-    :func:`runtime_seconds`), ``jobs`` (:data:`SIMULATION_JOB_S` per simulation and
-    :data:`POSTPROCESS_JOB_S` per filter, metrics or inflow job) and their ``total``; the ideal wall
-    time on N cores is total / N."""
-    cases = list(cases)
-    sim = sum(runtime_seconds(c) for c in cases)
-    jobs = SIMULATION_JOB_S * len(cases) + POSTPROCESS_JOB_S * int(postprocess_jobs)
+def filter_seconds(case: Mapping, taus: Iterable[float]) -> float:
+    """Estimated CPU seconds of the filter job of one run at ``taus`` [s]: the job's start and the
+    filter's work, wall-array rows x samples x samples within 6 tau (:data:`FILTER_S_PER_WORK`)."""
+    c = cost_estimate(case)
+    t_end = float(_case_value(case, "t_end")) * math.sqrt(
+        float(_case_value(case, "column_height")) / float(_case_value(case, "g"))
+    )
+    per_s = c["samples"] / t_end  # samples per second of record
+    work = c["y_wall"] * c["samples"] * sum(6.0 * float(t) * per_s for t in taus)
+    return POSTPROCESS_JOB_S + FILTER_S_PER_WORK * work
+
+
+def study_cost(cases: Iterable[Mapping], taus: Iterable[float], free_cases: Iterable[Mapping] = ()) -> dict[str, float]:
+    """CPU seconds of a study on one thread per job: ``simulation`` (the time loops of the wall runs
+    ``cases`` and the free-flow runs ``free_cases``, :func:`runtime_seconds`), ``jobs`` (the rest:
+    :data:`SIMULATION_JOB_S` per simulation, each wall run's filter job (:func:`filter_seconds`) and
+    metrics job (:data:`POSTPROCESS_JOB_S` + :data:`METRICS_S_PER_TAU` per tau), one inflow job per
+    free-flow run) and their ``total``; the ideal wall time on N cores is total / N."""
+    cases, free_cases, taus = list(cases), list(free_cases), [float(t) for t in taus]
+    sim = sum(runtime_seconds(c) for c in [*cases, *free_cases])
+    jobs = SIMULATION_JOB_S * (len(cases) + len(free_cases)) + POSTPROCESS_JOB_S * len(free_cases)
+    jobs += sum(filter_seconds(c, taus) + POSTPROCESS_JOB_S + METRICS_S_PER_TAU * len(taus) for c in cases)
     return {"simulation": sim, "jobs": jobs, "total": sim + jobs}
 
 

@@ -27,7 +27,7 @@ def plan_lines(study: Study, refine: Refinement, free: dict) -> list[str]:
     n_tau = len(study.taus)
     n_wall = len(study.runs)
     # one filter and one metrics job per wall run (each writes every tau's file), one inflow job per free-flow run
-    cost = study_cost([*study.runs.values(), *(f["case"] for f in free.values())], 2 * n_wall + len(free))
+    cost = study_cost(study.runs.values(), study.taus, (f["case"] for f in free.values()))
     lines = [
         f"study: {n_wall + len(free)} simulations ({n_wall} wall runs, {len(free)} free-flow runs) and "
         f"{2 * n_wall} filter/metrics jobs (one of each per run, {n_tau} tau each); cost model "
