@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import xarray as xr
 from synthetic import synthetic_filtered, synthetic_metrics
 
 from solver.answer.aggregate import aggregate
@@ -158,6 +159,30 @@ def test_every_axis_has_quantity_and_unit_and_legends_sit_outside(tmp_path, name
         assert {"first peak", "maximum"} <= {t.get_text() for t in fig.legends[0].get_texts()}
     if name == "tau_sensitivity":
         assert len(fig.axes) == 3  # no P1 panel: it repeats the wall maximum
+
+
+@pytest.mark.parametrize("name", ["peaks_vs_distance", "force_history", "tau_sensitivity", "dx_convergence"])
+def test_study_figures_of_a_study_with_a_c0_pair_draw_its_base_c0(tmp_path, name):
+    """A study with a swept c0_factor (config/design.yaml's c0 pair: sweep_dims names it): every study
+    figure draws the base c0 (the first), as the answer's tables do (the design study's first run
+    stopped at dx_convergence: the dimension named in sweep_dims was gone after the base selection)."""
+    from solver.plots import study as figures
+
+    base = _varied_study()
+    other = base.copy(deep=True)
+    for v in ("Phi_max", "Phi_pair_max"):
+        other[v] = other[v] + 5.0  # far off: a line drawn from the second c0 would show it
+    st = xr.concat([base, other], dim=xr.DataArray([14.142, 28.284], dims="c0_factor", name="c0_factor"))
+    st.attrs = {**base.attrs, "sweep_dims": "dx wall_distance tau c0_factor"}
+
+    def drawn(study, out):
+        fig = getattr(figures, name)(study, tmp_path / out, dpi=50)
+        return [np.asarray(ln.get_ydata(), float) for ax in fig.axes for ln in ax.get_lines()]
+
+    want, got = drawn(base, "base.png"), drawn(st, f"{name}.png")
+    assert want and len(got) == len(want)
+    for a, b in zip(want, got):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_dx_convergence_says_the_verdict_in_the_panel_and_its_limit_never_sets_the_axis(tmp_path):

@@ -33,7 +33,8 @@ def _other_dims(ds: xr.Dataset) -> list[str]:
     """Swept case keys besides dx and wall_distance (an ensemble's member is not one: figures
     show the members' median, :func:`_median_members`)."""
     dims = str(ds.attrs.get("sweep_dims", "dx wall_distance tau")).split()
-    return [d for d in dims if d not in ("dx", "wall_distance", "tau", "member")]
+    # a dimension the figure's dataset no longer has (c0_factor after :func:`_base`) is none of them
+    return [d for d in dims if d not in ("dx", "wall_distance", "tau", "member") and d in ds.dims]
 
 
 def _median_members(da: xr.DataArray) -> tuple[xr.DataArray, xr.DataArray | None, xr.DataArray | None]:
