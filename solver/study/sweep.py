@@ -197,12 +197,6 @@ class Study:
     def tau_ids(self) -> list[str]:
         return [format_value(t) for t in self.taus]
 
-    def tau_value(self, tau_id: str) -> float:
-        for t in self.taus:
-            if format_value(t) == tau_id:
-                return t
-        raise KeyError(tau_id)
-
     def lobovsky_members(self) -> dict[str, list[str]]:
         """dx id -> run ids of the ensemble members of the Lobovsky case (its geometry,
         solver.parameters.LOBOVSKY_GEOMETRY), where at least 2 members ran (target ensemble_validation)."""
