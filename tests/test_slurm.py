@@ -199,12 +199,15 @@ def _node_profile(base_profile: Path, dst: Path, cpus: int, mem_mb: int) -> Path
 
     sbatch rejects (EnforcePartLimits=ALL) a job asking for more CPUs or memory than the
     node has: set-threads / set-resources of the cluster profile are capped at the node, and
-    the global `cores` / `resources` limits make Snakemake size the postprocess group jobs
-    (whose CPUs and memory are the sums over the jobs run in parallel inside) to fit too.
+    the global `cores` / `resources: mem_mb` limits make Snakemake size the postprocess group
+    jobs (whose CPUs and memory are the sums over the jobs run in parallel inside) to fit too.
+    No global `cpus_per_task` limit: Snakemake counts it over all submitted jobs, so it would
+    let only one node's worth of jobs be queued, and the node would idle between a job's end
+    and the next status poll (up to 180 s); without it SLURM queues them (design study, 2026-12-24).
     Later --profile entries replace whole top-level keys, hence full (capped) copies.
     """
     base = yaml.safe_load((base_profile / "config.yaml").read_text()) or {}
-    prof: dict = {"cores": cpus, "resources": {"cpus_per_task": cpus, "mem_mb": mem_mb}}
+    prof: dict = {"cores": cpus, "resources": {"mem_mb": mem_mb}}
     if "set-threads" in base:
         prof["set-threads"] = {r: min(int(n), cpus) for r, n in _as_dict(base["set-threads"]).items()}
     if "set-resources" in base:
