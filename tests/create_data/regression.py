@@ -14,16 +14,27 @@ and CHANGELOG.md) -- with::
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
-import numpy as np
+#: Numba's code-generation target of the reference and of every test (set before Numba loads;
+#: tests/conftest.py imports this module first). The trajectory of this flow depends on the
+#: instructions generated, not only on the source: the 12 mm case took 12 658 steps compiled for
+#: a Zen 5 host (znver5, AVX-512), 12 674 for znver3 and 12 673 in the reference made on a Zen 3
+#: host (2026-12-24), so a reference holds only for the target it was made with. Haswell (AVX2,
+#: FMA) runs on every x86-64 CPU this project has met. A variable already set wins.
+NUMBA_TARGET = {"NUMBA_CPU_NAME": "haswell", "NUMBA_CPU_FEATURES": ""}
+for _name, _value in NUMBA_TARGET.items():
+    os.environ.setdefault(_name, _value)
 
-from solver.config import Case
-from solver.io import git_commit
-from solver.post.filters import filter_run
-from solver.post.metrics import run_metrics
-from solver.sph.simulate import simulate
+import numpy as np  # noqa: E402
+
+from solver.config import Case  # noqa: E402
+from solver.io import git_commit  # noqa: E402
+from solver.post.filters import filter_run  # noqa: E402
+from solver.post.metrics import run_metrics  # noqa: E402
+from solver.sph.simulate import simulate  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "tests" / "data" / "regression.npz"
