@@ -15,6 +15,7 @@ and CHANGELOG.md) -- with::
 from __future__ import annotations
 
 import os
+import platform
 import sys
 from pathlib import Path
 
@@ -23,10 +24,12 @@ from pathlib import Path
 #: instructions generated, not only on the source: the 12 mm case took 12 658 steps compiled for
 #: a Zen 5 host (znver5, AVX-512), 12 674 for znver3 and 12 673 in the reference made on a Zen 3
 #: host (2026-12-24), so a reference holds only for the target it was made with. Haswell (AVX2,
-#: FMA) runs on every x86-64 CPU this project has met. A variable already set wins.
+#: FMA) runs on every x86-64 CPU this project has met; other architectures keep their host
+#: target (and cannot reproduce this reference). A variable already set wins.
 NUMBA_TARGET = {"NUMBA_CPU_NAME": "haswell", "NUMBA_CPU_FEATURES": ""}
-for _name, _value in NUMBA_TARGET.items():
-    os.environ.setdefault(_name, _value)
+if platform.machine().lower() in ("x86_64", "amd64"):
+    for _name, _value in NUMBA_TARGET.items():
+        os.environ.setdefault(_name, _value)
 
 import numpy as np  # noqa: E402
 
